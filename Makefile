@@ -1,0 +1,56 @@
+# The two front-door commands (see README.md):
+#   make demo   set up everything and run the main job
+#   make test   set up everything and run every check
+# Both install what they need themselves on a fresh machine (rustup target, .venv).
+
+SHELL := /bin/bash
+.SHELLFLAGS := -eu -o pipefail -c
+VENV := .venv
+PY := $(VENV)/bin/python
+PIP := $(VENV)/bin/pip
+THUMB := thumbv7em-none-eabihf
+CARGO ?= cargo
+
+.PHONY: demo test setup venv thumb rust-checks nostd-check python-build python-test bench
+
+demo: setup python-build
+	$(PY) -m pingpong demo
+
+test: setup rust-checks nostd-check python-build python-test
+	@echo "make test: all checks passed"
+
+setup: venv thumb
+
+venv: $(VENV)/.installed
+
+$(VENV)/.installed: pyproject.toml
+	python3 -m venv $(VENV)
+	$(PIP) install --quiet --upgrade pip
+	$(PIP) install --quiet "maturin>=1.16,<2" "numpy>=2" "pytest>=8" "hypothesis>=6" "mypy>=1.10" "matplotlib>=3.8"
+	touch $@
+
+thumb:
+	@rustup target list --installed | grep -qx $(THUMB) || rustup target add $(THUMB)
+	@rustup component list --installed | grep -q '^clippy' || rustup component add clippy
+	@rustup component list --installed | grep -q '^rustfmt' || rustup component add rustfmt
+
+rust-checks:
+	$(CARGO) fmt --all --check
+	$(CARGO) clippy --workspace --all-targets -- -D warnings
+	$(CARGO) test --workspace
+
+# pingpong-core linked into a bare-metal binary with no global allocator: any allocation
+# in the core fails this link.
+nostd-check:
+	cd crates/nostd-check && $(CARGO) build --release --target $(THUMB) --target-dir ../../target
+	cd crates/nostd-check && $(CARGO) clippy --release --target $(THUMB) --target-dir ../../target -- -D warnings
+
+python-build: venv
+	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet
+
+python-test: python-build
+	$(PY) -m pytest -q tests/python
+	$(VENV)/bin/mypy --strict python/pingpong
+
+bench:
+	$(CARGO) bench --bench ball

@@ -1,0 +1,41 @@
+//! The flight model and its integrator.
+
+use super::params::BallParams;
+use super::state::BallState;
+use crate::math::{Real, Vec3, lit};
+
+/// Time derivative of the state: `(v, a, dω/dt)` with
+/// `a = g − (k_d|v| + c_v) v + k_m ω×v` and `dω/dt = −c_w ω`
+/// (DeepMind's MuJoCo ellipsoid fluid model reduced for a sphere, `docs/physics.md`).
+#[inline]
+pub fn derivative<T: Real>(s: &BallState<T>, p: &BallParams<T>) -> (Vec3<T>, Vec3<T>, Vec3<T>) {
+    let speed = s.vel.norm();
+    let acc = p.gravity() - s.vel * (p.drag_per_m * speed + p.stokes_per_s)
+        + s.spin.cross(&s.vel) * p.magnus;
+    (s.vel, acc, s.spin * (-p.spin_decay_per_s))
+}
+
+/// One classical Runge–Kutta (RK4) step of length `dt_s`.
+#[inline]
+pub fn rk4_step<T: Real>(s: &BallState<T>, dt_s: T, p: &BallParams<T>) -> BallState<T> {
+    let half = dt_s * lit::<T>(0.5);
+    let k1 = derivative(s, p);
+    let s2 = offset(s, &k1, half);
+    let k2 = derivative(&s2, p);
+    let s3 = offset(s, &k2, half);
+    let k3 = derivative(&s3, p);
+    let s4 = offset(s, &k3, dt_s);
+    let k4 = derivative(&s4, p);
+    let w = dt_s / lit::<T>(6.0);
+    let two = lit::<T>(2.0);
+    BallState {
+        pos: s.pos + (k1.0 + (k2.0 + k3.0) * two + k4.0) * w,
+        vel: s.vel + (k1.1 + (k2.1 + k3.1) * two + k4.1) * w,
+        spin: s.spin + (k1.2 + (k2.2 + k3.2) * two + k4.2) * w,
+    }
+}
+
+#[inline]
+fn offset<T: Real>(s: &BallState<T>, k: &(Vec3<T>, Vec3<T>, Vec3<T>), h: T) -> BallState<T> {
+    BallState { pos: s.pos + k.0 * h, vel: s.vel + k.1 * h, spin: s.spin + k.2 * h }
+}

@@ -1,0 +1,329 @@
+//! Bounded fixed-step rollouts of the ball through flight, table bounces and obstacles.
+//!
+//! The state is advanced on a fixed time grid `t0 + k·dt` with [`rk4_step`]. A step that
+//! crosses the table top (the ball's lowest point reaching z = 0 over the top) is split at
+//! the touch: the touch time is the root of the cubic Hermite interpolant of `z` over the
+//! step (Newton, at most [`TOUCH_ITERATIONS`] iterations), the state there comes from an RK4
+//! sub-step, [`table_bounce`] maps it, the ball then stays in contact for the dwell time
+//! (sliding at its new tangential velocity, centre at z = r) and flies for the rest of the
+//! step. The net, the table's edges and sides, and the floor end a rollout.
+
+use super::bounce::table_bounce;
+use super::error::{ModelError, check_positive};
+use super::flight::rk4_step;
+use super::params::BallModel;
+use super::state::BallState;
+use crate::math::{Real, Vec3, lit};
+
+/// Iteration cap of the touch-time search inside one step.
+pub const TOUCH_ITERATIONS: u32 = 8;
+
+/// Step size and step cap of a rollout.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RolloutOptions<T: Real> {
+    /// Integration step, s.
+    pub dt_s: T,
+    /// Largest number of steps before the rollout ends with [`Event::StepLimit`].
+    pub max_steps: u32,
+}
+
+impl<T: Real> Default for RolloutOptions<T> {
+    /// 1 ms steps, at most 10 s.
+    fn default() -> Self {
+        Self { dt_s: lit(1e-3), max_steps: 10_000 }
+    }
+}
+
+impl<T: Real> RolloutOptions<T> {
+    /// Sets the step, s.
+    #[must_use]
+    pub fn with_dt_s(mut self, dt_s: T) -> Self {
+        self.dt_s = dt_s;
+        self
+    }
+
+    /// Sets the step cap.
+    #[must_use]
+    pub fn with_max_steps(mut self, n: u32) -> Self {
+        self.max_steps = n;
+        self
+    }
+
+    /// Refuses a non-positive or too large step.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        check_positive(self.dt_s, "rollout dt_s")?;
+        if self.dt_s > lit(0.05) {
+            return Err(ModelError::OutOfRange("rollout dt_s (at most 0.05 s)"));
+        }
+        Ok(())
+    }
+}
+
+/// Something that happened during a step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Event<T: Real> {
+    /// The ball bounced on the table top at `t_s`, touching it at `pos` (its centre),
+    /// with the states just before and just after the impact map.
+    Bounce {
+        /// Time of the touch, s.
+        t_s: T,
+        /// State at the touch, before the impact.
+        before: BallState<T>,
+        /// State right after the impact (before the dwell).
+        after: BallState<T>,
+    },
+    /// The ball hit the net (terminal).
+    Net,
+    /// The ball hit an edge or a side of the table (terminal).
+    Edge,
+    /// The ball reached the floor (terminal).
+    Floor,
+    /// The step cap was reached (terminal).
+    StepLimit,
+}
+
+impl<T: Real> Event<T> {
+    /// `true` for the events that end a rollout.
+    pub fn is_terminal(&self) -> bool {
+        !matches!(self, Event::Bounce { .. })
+    }
+}
+
+/// One point of a rollout.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample<T: Real> {
+    /// Time, s.
+    pub t_s: T,
+    /// State at `t_s`.
+    pub state: BallState<T>,
+    /// What happened during the step that ended here, if anything.
+    pub event: Option<Event<T>>,
+}
+
+/// An iterator over the ball's flight on a fixed time grid. The first item is the
+/// initial state; the last is the one carrying a terminal [`Event`].
+#[derive(Clone, Debug)]
+pub struct Rollout<T: Real> {
+    model: BallModel<T>,
+    opts: RolloutOptions<T>,
+    t0_s: T,
+    state: BallState<T>,
+    step: u32,
+    dwell_left_s: T,
+    started: bool,
+    done: bool,
+}
+
+impl<T: Real> Rollout<T> {
+    /// A rollout from `state` at time `t0_s`; validates every input.
+    pub fn new(
+        state: BallState<T>,
+        t0_s: T,
+        model: &BallModel<T>,
+        opts: RolloutOptions<T>,
+    ) -> Result<Self, ModelError> {
+        state.validate()?;
+        model.validate()?;
+        opts.validate()?;
+        if !t0_s.is_finite() {
+            return Err(ModelError::NonFinite("rollout t0_s"));
+        }
+        Ok(Self::new_unchecked(state, t0_s, model, opts))
+    }
+
+    /// A rollout from inputs the caller has validated already.
+    pub(crate) fn new_unchecked(
+        state: BallState<T>,
+        t0_s: T,
+        model: &BallModel<T>,
+        opts: RolloutOptions<T>,
+    ) -> Self {
+        Self {
+            model: *model,
+            opts,
+            t0_s,
+            state,
+            step: 0,
+            dwell_left_s: T::zero(),
+            started: false,
+            done: false,
+        }
+    }
+
+    /// Current state (the last one yielded).
+    pub fn state(&self) -> &BallState<T> {
+        &self.state
+    }
+
+    fn time_at(&self, step: u32) -> T {
+        self.t0_s + lit::<T>(f64::from(step)) * self.opts.dt_s
+    }
+
+    /// Advances one grid step; returns the event of the step, if any.
+    fn advance(&mut self) -> Option<Event<T>> {
+        let m = self.model;
+        let r = m.ball.radius_m;
+        let mut h = self.opts.dt_s;
+        let t_start = self.time_at(self.step);
+        // Contact dwell left over from a bounce in an earlier step.
+        if self.dwell_left_s > T::zero() {
+            let used = self.dwell_left_s.min(h);
+            self.slide(used);
+            self.dwell_left_s -= used;
+            h -= used;
+            if h <= T::zero() {
+                return None;
+            }
+        }
+        let s0 = self.state;
+        let s1 = rk4_step(&s0, h, &m.ball);
+        if self.hits_net(&s0, &s1) {
+            self.state = s1;
+            return Some(Event::Net);
+        }
+        let crosses_top = s0.pos.z > r && s1.pos.z <= r;
+        if crosses_top {
+            let tau = touch_fraction(&s0, &s1, h, r);
+            let hc = tau * h;
+            let at_touch = rk4_step(&s0, hc, &m.ball);
+            if m.table.over_top(at_touch.pos.x, at_touch.pos.y) {
+                let mut before = at_touch;
+                before.pos.z = r;
+                let after = table_bounce(&before, &m.ball, &m.bounce);
+                self.state = after;
+                let rest = h - hc;
+                let used = m.bounce.dwell_s.min(rest);
+                self.slide(used);
+                self.dwell_left_s = m.bounce.dwell_s - used;
+                let fly = rest - used;
+                if fly > T::zero() {
+                    self.state = rk4_step(&self.state, fly, &m.ball);
+                }
+                return Some(Event::Bounce { t_s: t_start + hc, before, after });
+            }
+        }
+        self.state = s1;
+        self.below_top(&s0, &s1)
+    }
+
+    /// Moves the ball in contact with the top for `dt_s`: tangential velocity kept,
+    /// centre at z = r.
+    fn slide(&mut self, dt_s: T) {
+        self.state.pos.x += self.state.vel.x * dt_s;
+        self.state.pos.y += self.state.vel.y * dt_s;
+        self.state.pos.z = self.model.ball.radius_m;
+    }
+
+    /// `true` when the segment `a → b` runs into the net.
+    fn hits_net(&self, a: &BallState<T>, b: &BallState<T>) -> bool {
+        let tb = &self.model.table;
+        let r = self.model.ball.radius_m;
+        // Net: the centre passes the net's plane (y = 0, thickened by the net and the ball)
+        // below the net's top plus a radius, within its span.
+        let reach = tb.net_half_thickness_m + r;
+        let ya = a.pos.y;
+        let yb = b.pos.y;
+        let crosses_plane = (ya > reach) != (yb > reach) || (ya < -reach) != (yb < -reach);
+        let inside_slab = yb.abs() <= reach;
+        if crosses_plane || inside_slab {
+            let p = interpolate_at_y(&a.pos, &b.pos, T::zero());
+            return p.z < tb.net_height_m + r && p.z > -r && p.x.abs() <= tb.net_half_span_m + r;
+        }
+        false
+    }
+
+    /// The terminal event of a segment `a → b` that did not bounce on the top: a hit on an
+    /// edge or a side of the table, or the floor.
+    fn below_top(&self, a: &BallState<T>, b: &BallState<T>) -> Option<Event<T>> {
+        let tb = &self.model.table;
+        let r = self.model.ball.radius_m;
+        // Edges and sides: entering the table's slab (top at 0, 40 mm thick, grown by r)
+        // anywhere but through the top face.
+        let thickness = lit::<T>(0.04);
+        let in_slab = |p: &Vec3<T>| {
+            p.z < r && p.z > -thickness - r && p.x.abs() <= tb.half_width_m + r
+                && p.y.abs() <= tb.half_length_m + r
+        };
+        if in_slab(&b.pos) && !tb.over_top(b.pos.x, b.pos.y) {
+            return Some(Event::Edge);
+        }
+        if in_slab(&b.pos) && a.pos.z <= r && b.pos.z < a.pos.z {
+            // Already below the top plane and still going down over the table: a side hit.
+            return Some(Event::Edge);
+        }
+        if b.pos.z <= tb.floor_z_m + r {
+            return Some(Event::Floor);
+        }
+        None
+    }
+}
+
+impl<T: Real> Iterator for Rollout<T> {
+    type Item = Sample<T>;
+
+    fn next(&mut self) -> Option<Sample<T>> {
+        if self.done {
+            return None;
+        }
+        if !self.started {
+            self.started = true;
+            return Some(Sample { t_s: self.t0_s, state: self.state, event: None });
+        }
+        if self.step >= self.opts.max_steps {
+            self.done = true;
+            return Some(Sample {
+                t_s: self.time_at(self.step),
+                state: self.state,
+                event: Some(Event::StepLimit),
+            });
+        }
+        let event = self.advance();
+        self.step += 1;
+        if event.is_some_and(|e| e.is_terminal()) {
+            self.done = true;
+        }
+        Some(Sample { t_s: self.time_at(self.step), state: self.state, event })
+    }
+}
+
+/// Fraction τ ∈ [0, 1] of the step at which the centre reaches z = `z_touch`, from the cubic
+/// Hermite interpolant of z through the step's end points and vertical velocities.
+fn touch_fraction<T: Real>(a: &BallState<T>, b: &BallState<T>, h: T, z_touch: T) -> T {
+    let (z0, z1) = (a.pos.z - z_touch, b.pos.z - z_touch);
+    let (d0, d1) = (a.vel.z * h, b.vel.z * h);
+    let two = lit::<T>(2.0);
+    let three = lit::<T>(3.0);
+    // z(τ) = c0 + c1 τ + c2 τ² + c3 τ³
+    let c0 = z0;
+    let c1 = d0;
+    let c2 = three * (z1 - z0) - two * d0 - d1;
+    let c3 = two * (z0 - z1) + d0 + d1;
+    // Start from the secant root, refine with Newton, stay in [0, 1].
+    let denom = z0 - z1;
+    let mut tau = if denom > T::zero() { (z0 / denom).clamp(T::zero(), T::one()) } else { T::one() };
+    for _ in 0..TOUCH_ITERATIONS {
+        let f = c0 + tau * (c1 + tau * (c2 + tau * c3));
+        let df = c1 + tau * (two * c2 + tau * three * c3);
+        if df.abs() <= T::default_epsilon() {
+            break;
+        }
+        let next = (tau - f / df).clamp(T::zero(), T::one());
+        if (next - tau).abs() <= T::default_epsilon() {
+            tau = next;
+            break;
+        }
+        tau = next;
+    }
+    tau
+}
+
+/// The point of the segment `a → b` at `y`, by linear interpolation (the segment's end
+/// when it does not reach `y`).
+fn interpolate_at_y<T: Real>(a: &Vec3<T>, b: &Vec3<T>, y: T) -> Vec3<T> {
+    let dy = b.y - a.y;
+    if dy.abs() <= T::default_epsilon() {
+        return *b;
+    }
+    let s = ((y - a.y) / dy).clamp(T::zero(), T::one());
+    a + (b - a) * s
+}

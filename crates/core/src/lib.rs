@@ -1,0 +1,21 @@
+#![no_std]
+//! pingpong-core: the timing-critical part of the pingpong table-tennis robot.
+//!
+//! `no_std`, no `alloc`: every buffer has its capacity in its type, every loop has an
+//! iteration cap, and every fallible query returns a typed error. Generic over
+//! [`math::Real`] (`f32` on the firmware, `f64` for analysis).
+//!
+//! Frames: table frame T (origin at the centre of the table top, x across, y along the
+//! length, z up) unless a name says otherwise; robot frame M = T shifted by (0, −1.37, 0).
+//!
+//! Stages, one folder each:
+//! - [`ball`]: ball and table parameters, the flight model, the table-bounce impact map,
+//!   and rollouts through them;
+//! - [`estimate`]: the ball-state estimator fed with timestamped stereo observations;
+//! - [`predict`]: bounce, post-bounce path and plane crossings from an estimate.
+
+#[cfg(test)]
+extern crate std;
+
+pub mod ball;
+pub mod math;

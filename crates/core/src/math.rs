@@ -1,0 +1,40 @@
+//! Scalar and vector aliases shared by every stage of the core.
+//!
+//! The core is written once, generic over [`Real`], and instantiated for `f32`
+//! (firmware, Cortex-M4F FPU) and `f64` (analysis, simulation).
+
+use nalgebra::{RealField, Vector2, Vector3};
+
+/// A floating-point scalar the core can run on: `f32` or `f64`.
+pub trait Real: RealField + Copy + Default + core::fmt::Debug {}
+impl Real for f32 {}
+impl Real for f64 {}
+
+/// A 3-vector in SI units; the frame is named where it is used (table frame T or robot frame M).
+pub type Vec3<T> = Vector3<T>;
+/// A 2-vector in SI units.
+pub type Vec2<T> = Vector2<T>;
+
+/// Converts an `f64` constant into the scalar type `T` (rounding for `f32`).
+#[inline(always)]
+pub fn lit<T: Real>(x: f64) -> T {
+    nalgebra::convert::<f64, T>(x)
+}
+
+/// Converts a scalar to `f64` (exact for `f32` and `f64`).
+#[inline]
+pub fn to_f64<T: Real>(x: T) -> f64 {
+    nalgebra::try_convert::<T, f64>(x).unwrap_or(f64::NAN)
+}
+
+/// `true` when `x` is neither NaN nor infinite.
+#[inline]
+pub fn finite<T: Real>(x: T) -> bool {
+    x.is_finite()
+}
+
+/// `true` when every component of `v` is finite.
+#[inline]
+pub fn finite3<T: Real>(v: &Vec3<T>) -> bool {
+    v.x.is_finite() && v.y.is_finite() && v.z.is_finite()
+}

@@ -1,0 +1,7 @@
+//! `pingpong._core`: the pyo3 extension module.
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _core(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+    Ok(())
+}

@@ -1,0 +1,1 @@
+//! pingpong-sim: host-side tools around the core (placeholder for the rapier simulator).
