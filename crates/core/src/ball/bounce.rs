@@ -35,7 +35,71 @@ pub fn table_bounce<T: Real>(
     let k = ball.mass_kg * lr / ball.inertia_kg_m2();
     BallState {
         pos: s.pos,
-        vel: Vec3::new(s.vel.x + impulse.x, s.vel.y + impulse.y, bounce.restitution * vz_in),
+        vel: Vec3::new(
+            s.vel.x + impulse.x,
+            s.vel.y + impulse.y,
+            bounce.restitution * vz_in,
+        ),
         spin: Vec3::new(s.spin.x + k * impulse.y, s.spin.y - k * impulse.x, s.spin.z),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::lit;
+
+    fn state<T: Real>(v: [f64; 3], w: [f64; 3]) -> BallState<T> {
+        let f = |a: [f64; 3]| Vec3::new(lit::<T>(a[0]), lit(a[1]), lit(a[2]));
+        BallState::new(Vec3::new(T::zero(), T::zero(), lit(0.02)), f(v), f(w))
+    }
+
+    fn vertical_impact_only_reverses_vz<T: Real>() {
+        let (b, p) = (BallParams::<T>::default(), BounceParams::<T>::default());
+        let out = table_bounce(&state::<T>([0.0, 0.0, -3.0], [0.0; 3]), &b, &p);
+        assert_eq!(out.vel.x, T::zero());
+        assert_eq!(out.vel.y, T::zero());
+        assert!((out.vel.z - p.restitution * lit(3.0)).abs() < lit(1e-6));
+        assert_eq!(out.spin, Vec3::zeros());
+    }
+
+    #[test]
+    fn vertical_impact_f64() {
+        vertical_impact_only_reverses_vz::<f64>();
+    }
+
+    #[test]
+    fn vertical_impact_f32() {
+        vertical_impact_only_reverses_vz::<f32>();
+    }
+
+    #[test]
+    fn sliding_ball_slows_and_gains_topspin() {
+        let (b, p) = (BallParams::<f64>::default(), BounceParams::<f64>::default());
+        let out = table_bounce(&state::<f64>([0.0, -5.0, -3.0], [0.0; 3]), &b, &p);
+        // Friction-limited: α = μ(1+e)|v_z|/|u| = 0.0997·1.9736·3/5 = 0.118 < α_max.
+        let alpha = 0.0997 * 1.9736 * 3.0 / 5.0;
+        assert!((out.vel.y - (-5.0 * (1.0 - alpha))).abs() < 1e-12);
+        // Rolling toward −y means ω_x > 0 (contact point at rest: v_y + r ω_x = 0).
+        assert!(out.spin.x > 0.0);
+        // Δω_x = (m λ r / I) P_y with P_y = 5 α.
+        let k = 0.935 * 0.02 / (2.0 / 3.0 * 0.02 * 0.02);
+        assert!((out.spin.x - k * 5.0 * alpha).abs() < 1e-9);
+    }
+
+    #[test]
+    fn tangential_impulse_never_exceeds_alpha_max() {
+        let (b, p) = (BallParams::<f64>::default(), BounceParams::<f64>::default());
+        // Slow slip, hard vertical impact: μ(1+e)|v_z|/|u| = 0.98 is capped at α_max.
+        let s = state::<f64>([0.0, -1.0, -5.0], [0.0; 3]);
+        let out = table_bounce(&s, &b, &p);
+        assert!((out.vel.y - (-1.0 * (1.0 - p.alpha_max))).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rising_ball_is_unchanged() {
+        let (b, p) = (BallParams::<f64>::default(), BounceParams::<f64>::default());
+        let s = state::<f64>([1.0, -2.0, 0.5], [3.0, 4.0, 5.0]);
+        assert_eq!(table_bounce(&s, &b, &p), s);
     }
 }

@@ -25,14 +25,28 @@ impl core::fmt::Display for ModelError {
 impl core::error::Error for ModelError {}
 
 /// Checks that `x` is finite.
-pub(crate) fn check_finite<T: crate::math::Real>(x: T, name: &'static str) -> Result<(), ModelError> {
-    if x.is_finite() { Ok(()) } else { Err(ModelError::NonFinite(name)) }
+pub(crate) fn check_finite<T: crate::math::Real>(
+    x: T,
+    name: &'static str,
+) -> Result<(), ModelError> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(ModelError::NonFinite(name))
+    }
 }
 
 /// Checks that `x` is finite and `> 0`.
-pub(crate) fn check_positive<T: crate::math::Real>(x: T, name: &'static str) -> Result<(), ModelError> {
+pub(crate) fn check_positive<T: crate::math::Real>(
+    x: T,
+    name: &'static str,
+) -> Result<(), ModelError> {
     check_finite(x, name)?;
-    if x > T::zero() { Ok(()) } else { Err(ModelError::NonPositive(name)) }
+    if x > T::zero() {
+        Ok(())
+    } else {
+        Err(ModelError::NonPositive(name))
+    }
 }
 
 /// Checks that `x` is finite and in `[lo, hi]`.
@@ -43,5 +57,9 @@ pub(crate) fn check_range<T: crate::math::Real>(
     name: &'static str,
 ) -> Result<(), ModelError> {
     check_finite(x, name)?;
-    if x >= lo && x <= hi { Ok(()) } else { Err(ModelError::OutOfRange(name)) }
+    if x >= lo && x <= hi {
+        Ok(())
+    } else {
+        Err(ModelError::OutOfRange(name))
+    }
 }

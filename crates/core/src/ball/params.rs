@@ -61,7 +61,12 @@ impl<T: Real> BallParams<T> {
         check_range(self.drag_per_m, T::zero(), lit(10.0), "drag_per_m")?;
         check_range(self.stokes_per_s, T::zero(), lit(10.0), "stokes_per_s")?;
         check_range(self.magnus, lit(-1.0), lit(1.0), "magnus")?;
-        check_range(self.spin_decay_per_s, T::zero(), lit(100.0), "spin_decay_per_s")?;
+        check_range(
+            self.spin_decay_per_s,
+            T::zero(),
+            lit(100.0),
+            "spin_decay_per_s",
+        )?;
         Ok(())
     }
 
@@ -177,7 +182,9 @@ impl<T: Real> Table<T> {
         check_positive(self.net_half_thickness_m, "table net_half_thickness_m")?;
         check_finite(self.floor_z_m, "table floor_z_m")?;
         if self.floor_z_m >= T::zero() {
-            return Err(ModelError::OutOfRange("table floor_z_m must be below the top"));
+            return Err(ModelError::OutOfRange(
+                "table floor_z_m must be below the top",
+            ));
         }
         Ok(())
     }

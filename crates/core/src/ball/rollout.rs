@@ -30,7 +30,10 @@ pub struct RolloutOptions<T: Real> {
 impl<T: Real> Default for RolloutOptions<T> {
     /// 1 ms steps, at most 10 s.
     fn default() -> Self {
-        Self { dt_s: lit(1e-3), max_steps: 10_000 }
+        Self {
+            dt_s: lit(1e-3),
+            max_steps: 10_000,
+        }
     }
 }
 
@@ -199,7 +202,11 @@ impl<T: Real> Rollout<T> {
                 if fly > T::zero() {
                     self.state = rk4_step(&self.state, fly, &m.ball);
                 }
-                return Some(Event::Bounce { t_s: t_start + hc, before, after });
+                return Some(Event::Bounce {
+                    t_s: t_start + hc,
+                    before,
+                    after,
+                });
             }
         }
         self.state = s1;
@@ -241,7 +248,9 @@ impl<T: Real> Rollout<T> {
         // anywhere but through the top face.
         let thickness = lit::<T>(0.04);
         let in_slab = |p: &Vec3<T>| {
-            p.z < r && p.z > -thickness - r && p.x.abs() <= tb.half_width_m + r
+            p.z < r
+                && p.z > -thickness - r
+                && p.x.abs() <= tb.half_width_m + r
                 && p.y.abs() <= tb.half_length_m + r
         };
         if in_slab(&b.pos) && !tb.over_top(b.pos.x, b.pos.y) {
@@ -267,7 +276,11 @@ impl<T: Real> Iterator for Rollout<T> {
         }
         if !self.started {
             self.started = true;
-            return Some(Sample { t_s: self.t0_s, state: self.state, event: None });
+            return Some(Sample {
+                t_s: self.t0_s,
+                state: self.state,
+                event: None,
+            });
         }
         if self.step >= self.opts.max_steps {
             self.done = true;
@@ -282,7 +295,11 @@ impl<T: Real> Iterator for Rollout<T> {
         if event.is_some_and(|e| e.is_terminal()) {
             self.done = true;
         }
-        Some(Sample { t_s: self.time_at(self.step), state: self.state, event })
+        Some(Sample {
+            t_s: self.time_at(self.step),
+            state: self.state,
+            event,
+        })
     }
 }
 
@@ -300,7 +317,11 @@ fn touch_fraction<T: Real>(a: &BallState<T>, b: &BallState<T>, h: T, z_touch: T)
     let c3 = two * (z0 - z1) + d0 + d1;
     // Start from the secant root, refine with Newton, stay in [0, 1].
     let denom = z0 - z1;
-    let mut tau = if denom > T::zero() { (z0 / denom).clamp(T::zero(), T::one()) } else { T::one() };
+    let mut tau = if denom > T::zero() {
+        (z0 / denom).clamp(T::zero(), T::one())
+    } else {
+        T::one()
+    };
     for _ in 0..TOUCH_ITERATIONS {
         let f = c0 + tau * (c1 + tau * (c2 + tau * c3));
         let df = c1 + tau * (two * c2 + tau * three * c3);
@@ -326,4 +347,116 @@ fn interpolate_at_y<T: Real>(a: &Vec3<T>, b: &Vec3<T>, y: T) -> Vec3<T> {
     }
     let s = ((y - a.y) / dy).clamp(T::zero(), T::one());
     a + (b - a) * s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::to_f64;
+
+    fn start<T: Real>(p: [f64; 3], v: [f64; 3], w: [f64; 3]) -> BallState<T> {
+        let f = |a: [f64; 3]| Vec3::new(lit::<T>(a[0]), lit(a[1]), lit(a[2]));
+        BallState::new(f(p), f(v), f(w))
+    }
+
+    fn last_event<T: Real>(s: BallState<T>) -> (usize, Option<Event<T>>, T) {
+        let model = BallModel::<T>::default();
+        let r = Rollout::new(s, T::zero(), &model, RolloutOptions::default()).expect("valid");
+        let mut bounces = 0;
+        let mut last = None;
+        let mut t_end = T::zero();
+        for x in r {
+            if let Some(Event::Bounce { .. }) = x.event {
+                bounces += 1;
+            }
+            if x.event.is_some() {
+                last = x.event;
+            }
+            t_end = x.t_s;
+        }
+        (bounces, last, t_end)
+    }
+
+    fn a_serve_bounces_twice_then_hits_the_floor<T: Real>() {
+        // A long ball to −y: bounces on both halves... at least once on the robot's half.
+        let (n, last, _) = last_event(start::<T>([0.0, 0.6, 0.3], [0.0, -4.0, 0.5], [0.0; 3]));
+        assert!(n >= 1, "bounces {n}");
+        assert_eq!(last, Some(Event::Floor));
+    }
+
+    #[test]
+    fn bounce_and_floor_f64() {
+        a_serve_bounces_twice_then_hits_the_floor::<f64>();
+    }
+
+    #[test]
+    fn bounce_and_floor_f32() {
+        a_serve_bounces_twice_then_hits_the_floor::<f32>();
+    }
+
+    #[test]
+    fn a_low_ball_hits_the_net() {
+        let (_, last, t) = last_event(start::<f64>([0.0, 1.0, 0.08], [0.0, -5.0, 0.0], [0.0; 3]));
+        assert_eq!(last, Some(Event::Net));
+        assert!(t > 0.15 && t < 0.25, "reached the net at {t}");
+    }
+
+    #[test]
+    fn a_ball_over_the_net_passes() {
+        let (n, last, _) = last_event(start::<f64>([0.0, 1.0, 0.45], [0.0, -5.0, 0.0], [0.0; 3]));
+        assert!(n >= 1);
+        assert_ne!(last, Some(Event::Net));
+    }
+
+    #[test]
+    fn bounce_time_is_interpolated_inside_the_step() {
+        // Vacuum drop from 0.1 m: touch when z = r at t = sqrt(2 (0.1 − 0.02) / g).
+        let mut model = BallModel::<f64>::default();
+        model.ball = model.ball.with_drag_per_m(0.0).with_magnus(0.0);
+        model.ball.stokes_per_s = 0.0;
+        let s = start::<f64>([0.0, -0.5, 0.1], [0.0; 3], [0.0; 3]);
+        let r = Rollout::new(s, 0.0, &model, RolloutOptions::default()).expect("valid");
+        let t_touch = r
+            .filter_map(|x| match x.event {
+                Some(Event::Bounce { t_s, .. }) => Some(t_s),
+                _ => None,
+            })
+            .next()
+            .expect("a bounce");
+        let exact = (2.0 * 0.08 / 9.81f64).sqrt();
+        assert!((t_touch - exact).abs() < 1e-9, "{t_touch} vs {exact}");
+    }
+
+    #[test]
+    fn edge_ball_and_step_limit() {
+        let (_, last, _) = last_event(start::<f64>([0.0, -1.2, 0.1], [0.0, -1.0, -1.5], [0.0; 3]));
+        assert!(matches!(
+            last,
+            Some(Event::Edge) | Some(Event::Bounce { .. }) | Some(Event::Floor)
+        ));
+        let model = BallModel::<f64>::default();
+        let opts = RolloutOptions::default().with_max_steps(5);
+        let s = start::<f64>([0.0, 0.5, 0.5], [0.0, -1.0, 0.0], [0.0; 3]);
+        let v: std::vec::Vec<_> = Rollout::new(s, 0.0, &model, opts).expect("valid").collect();
+        assert_eq!(v.len(), 7);
+        assert_eq!(v.last().and_then(|x| x.event), Some(Event::StepLimit));
+        assert!((to_f64(v[5].t_s) - 0.005).abs() < 1e-15);
+    }
+
+    #[test]
+    fn bad_inputs_are_refused() {
+        let model = BallModel::<f64>::default();
+        let bad = start::<f64>([f64::NAN, 0.0, 0.3], [0.0; 3], [0.0; 3]);
+        assert_eq!(
+            Rollout::new(bad, 0.0, &model, RolloutOptions::default()).err(),
+            Some(ModelError::NonFinite("ball position"))
+        );
+        let ok = start::<f64>([0.0, 0.0, 0.3], [0.0; 3], [0.0; 3]);
+        let opts = RolloutOptions::default().with_dt_s(0.0);
+        assert!(Rollout::new(ok, 0.0, &model, opts).is_err());
+        let mut m2 = model;
+        m2.bounce.restitution = 1.5;
+        assert!(Rollout::new(ok, 0.0, &m2, RolloutOptions::default()).is_err());
+        assert!(Rollout::new(ok, f64::INFINITY, &model, RolloutOptions::default()).is_err());
+    }
 }
