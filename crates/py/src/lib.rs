@@ -1,7 +1,17 @@
-//! `pingpong._core`: the pyo3 extension module.
+//! `pingpong._core`: the thin pyo3 extension over `pingpong-core` (f64).
+//!
+//! The typed Python package `pingpong` (python/pingpong) validates and converts its inputs
+//! (numpy float64 in and out) and calls these functions; they validate again and raise
+//! `ValueError` for bad values, so the extension is safe to call directly too.
+
 use pyo3::prelude::*;
 
+mod ball;
+mod errors;
+
 #[pymodule]
-fn _core(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(ball::simulate_ball, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

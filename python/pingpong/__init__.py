@@ -1,0 +1,15 @@
+"""pingpong: the real-time software of a 5-DOF table-tennis robot, from Python.
+
+The heavy lifting is in the Rust core (``pingpong._core``, f64); this package validates
+inputs, converts them to numpy float64, and documents units and frames.
+
+Frames: table frame T (origin at the centre of the table top, x across the 1.525 m width,
+y along the 2.74 m length, z up); robot frame M = T shifted by (0, -1.37, 0). SI units.
+"""
+
+from __future__ import annotations
+
+from pingpong._core import __version__
+from pingpong.ball import simulate_ball
+
+__all__ = ["__version__", "simulate_ball"]
