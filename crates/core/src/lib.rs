@@ -19,3 +19,4 @@ extern crate std;
 
 pub mod ball;
 pub mod math;
+pub mod motion;
