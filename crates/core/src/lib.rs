@@ -20,3 +20,4 @@ extern crate std;
 pub mod ball;
 pub mod math;
 pub mod motion;
+pub mod plan;

@@ -1,0 +1,84 @@
+//! The error of the planning stage.
+
+use crate::math::Real;
+
+/// Why a planner refused its parameters or its input.
+///
+/// A plan whose *timing* cannot be met is not an error: it is returned with
+/// `feasible = false` and a reason (see [`super::YangPlan`]).
+// Not `Eq`: `TimeInfeasible` carries a time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum PlanError {
+    /// The named parameter is NaN or infinite.
+    NonFinite(&'static str),
+    /// The named parameter must be strictly positive.
+    NonPositive(&'static str),
+    /// The named parameter is outside its range.
+    OutOfRange(&'static str),
+    /// The named input (strike point, time, ball velocity) is NaN, infinite or out of range.
+    InvalidInput(&'static str),
+    /// The planner could not build the named part of the plan.
+    Infeasible(&'static str),
+    /// The request cannot be met at its time `t_hit_s` but can at `earliest_t_hit_s`
+    /// (s from the same "now"; the earliest feasible time after the requested one) — the
+    /// strike planner's answer, so that the strategy can pick another point. `reason`
+    /// names the axis that fails at the requested time.
+    TimeInfeasible {
+        /// Which axis fails at the requested time, and why.
+        reason: &'static str,
+        /// The earliest strike time, s, at which the same request succeeds.
+        earliest_t_hit_s: f64,
+    },
+}
+
+impl core::fmt::Display for PlanError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            PlanError::NonFinite(n) => write!(f, "{n} is not finite"),
+            PlanError::NonPositive(n) => write!(f, "{n} must be > 0"),
+            PlanError::OutOfRange(n) => write!(f, "{n} is out of range"),
+            PlanError::InvalidInput(n) => write!(f, "invalid input: {n}"),
+            PlanError::Infeasible(n) => write!(f, "infeasible: {n}"),
+            PlanError::TimeInfeasible { reason, earliest_t_hit_s } => {
+                write!(f, "infeasible at the requested time: {reason}; earliest {earliest_t_hit_s} s")
+            }
+        }
+    }
+}
+
+impl core::error::Error for PlanError {}
+
+/// Checks that `x` is finite.
+pub(crate) fn check_finite<T: Real>(x: T, name: &'static str) -> Result<(), PlanError> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(PlanError::NonFinite(name))
+    }
+}
+
+/// Checks that `x` is finite and `> 0`.
+pub(crate) fn check_positive<T: Real>(x: T, name: &'static str) -> Result<(), PlanError> {
+    check_finite(x, name)?;
+    if x > T::zero() {
+        Ok(())
+    } else {
+        Err(PlanError::NonPositive(name))
+    }
+}
+
+/// Checks that `x` is finite and in `[lo, hi]`.
+pub(crate) fn check_range<T: Real>(
+    x: T,
+    lo: T,
+    hi: T,
+    name: &'static str,
+) -> Result<(), PlanError> {
+    check_finite(x, name)?;
+    if x >= lo && x <= hi {
+        Ok(())
+    } else {
+        Err(PlanError::OutOfRange(name))
+    }
+}

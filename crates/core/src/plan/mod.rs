@@ -1,0 +1,21 @@
+//! Planning: from a chosen strike (point, time, ball velocity) to a paddle path with a
+//! speed profile and a paddle posture.
+//!
+//! - [`yang`](yang_plan): Yang et al. 2010, "paper mode" — mode selection (abandon,
+//!   straight, curved), the line/arc path of eqs 1-13, the speed plan of eqs 14-20 (with its
+//!   timing feasibility reported, never NaN) and the posture of eqs 21-22
+//!   (`docs/planning-yang.md`);
+//! - [`Path`], [`SpeedProfile`]: the planar line/arc path type and the piecewise speed
+//!   profile it is sampled with, by arc length or by time;
+//! - [`PlanError`]: the stage's error.
+
+mod error;
+mod path;
+mod yang;
+
+pub use error::PlanError;
+pub use path::{
+    PATH_CAPACITY, PROFILE_CAPACITY, Path, PathPoint, Segment, SegmentGeom, SpeedPhase,
+    SpeedProfile, TimeSample, Turn, wrap_angle,
+};
+pub use yang::{Infeasibility, YangMode, YangParams, YangPlan, yang_plan};
