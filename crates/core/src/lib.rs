@@ -1,4 +1,5 @@
 #![no_std]
+#![warn(clippy::std_instead_of_core)]
 //! pingpong-core: the timing-critical part of the pingpong table-tennis robot.
 //!
 //! `no_std`, no `alloc`: every buffer has its capacity in its type, every loop has an

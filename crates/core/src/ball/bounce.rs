@@ -93,7 +93,7 @@ mod tests {
         // Slow slip, hard vertical impact: μ(1+e)|v_z|/|u| = 0.98 is capped at α_max.
         let s = state::<f64>([0.0, -1.0, -5.0], [0.0; 3]);
         let out = table_bounce(&s, &b, &p);
-        assert!((out.vel.y - (-1.0 * (1.0 - p.alpha_max))).abs() < 1e-12);
+        assert!((out.vel.y + (1.0 - p.alpha_max)).abs() < 1e-12);
     }
 
     #[test]
