@@ -22,3 +22,4 @@ pub mod ball;
 pub mod math;
 pub mod motion;
 pub mod plan;
+pub mod strike;

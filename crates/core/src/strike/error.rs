@@ -1,0 +1,71 @@
+//! The one error type of the strike stage.
+
+/// Why a strike query was refused. Every variant names its reason.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum StrikeError {
+    /// The input is malformed: empty, mismatched lengths, NaN or infinite values, a
+    /// parameter out of its range.
+    InvalidInput(&'static str),
+    /// The input is valid but no solution exists within the model or the robot's limits
+    /// (net in the way, speed beyond the limit, joint limit, …).
+    Infeasible(&'static str),
+    /// An iterative solver hit its iteration cap or stalled before meeting its tolerance.
+    NotConverged(&'static str),
+}
+
+impl core::fmt::Display for StrikeError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            StrikeError::InvalidInput(why) => write!(f, "invalid input: {why}"),
+            StrikeError::Infeasible(why) => write!(f, "infeasible: {why}"),
+            StrikeError::NotConverged(why) => write!(f, "not converged: {why}"),
+        }
+    }
+}
+
+impl core::error::Error for StrikeError {}
+
+/// Refuses NaN and infinite scalars.
+pub(crate) fn check_finite<T: crate::math::Real>(
+    x: T,
+    name: &'static str,
+) -> Result<(), StrikeError> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(StrikeError::InvalidInput(name))
+    }
+}
+
+/// Refuses NaN, infinite and non-finite vector components.
+pub(crate) fn check_finite3<T: crate::math::Real>(
+    v: &crate::math::Vec3<T>,
+    name: &'static str,
+) -> Result<(), StrikeError> {
+    if crate::math::finite3(v) {
+        Ok(())
+    } else {
+        Err(StrikeError::InvalidInput(name))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::format;
+
+    #[test]
+    fn display_names_the_reason() {
+        let e = StrikeError::Infeasible("net in the way");
+        assert_eq!(format!("{e}"), "infeasible: net in the way");
+        assert_eq!(
+            format!("{}", StrikeError::InvalidInput("x")),
+            "invalid input: x"
+        );
+        assert_eq!(
+            format!("{}", StrikeError::NotConverged("y")),
+            "not converged: y"
+        );
+    }
+}
