@@ -24,10 +24,14 @@ pub fn simulate_ball<'py>(
     dt_s: f64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     if !(duration_s.is_finite() && duration_s > 0.0) {
-        return Err(value_error(format!("duration_s must be finite and > 0, got {duration_s}")));
+        return Err(value_error(format!(
+            "duration_s must be finite and > 0, got {duration_s}"
+        )));
     }
     if !(dt_s.is_finite() && dt_s > 0.0) {
-        return Err(value_error(format!("dt_s must be finite and > 0, got {dt_s}")));
+        return Err(value_error(format!(
+            "dt_s must be finite and > 0, got {dt_s}"
+        )));
     }
     let steps = (duration_s / dt_s).ceil();
     if steps > MAX_SAMPLES {
@@ -37,7 +41,9 @@ pub fn simulate_ball<'py>(
     }
     let v = |a: [f64; 3]| Vec3::new(a[0], a[1], a[2]);
     let state = BallState::new(v(position), v(velocity), v(spin));
-    let opts = RolloutOptions::default().with_dt_s(dt_s).with_max_steps(steps as u32);
+    let opts = RolloutOptions::default()
+        .with_dt_s(dt_s)
+        .with_max_steps(steps as u32);
     let model = BallModel::<f64>::default();
     let rollout = Rollout::new(state, 0.0, &model, opts).map_err(model_error)?;
     let rows = py.detach(|| {

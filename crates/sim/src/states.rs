@@ -127,11 +127,17 @@ mod tests {
             "vel_z": 0, "w_vel_x": 0, "w_vel_y": 0, "w_vel_z": 0}]"#;
         assert_eq!(parse_states(one).expect("valid").len(), 1);
         let fast = one.replace("\"vel_y\": -5", "\"vel_y\": -500");
-        assert!(matches!(parse_states(&fast), Err(LoadError::Invalid { id: 3, .. })));
+        assert!(matches!(
+            parse_states(&fast),
+            Err(LoadError::Invalid { id: 3, .. })
+        ));
         let extra = one.replace("\"id\": 3,", "\"id\": 3, \"foo\": 1,");
         assert!(matches!(parse_states(&extra), Err(LoadError::Format(_))));
         let missing = one.replace("\"pos_x\": 0,", "");
         assert!(matches!(parse_states(&missing), Err(LoadError::Format(_))));
-        assert!(matches!(load_states("/nonexistent/x.json"), Err(LoadError::Io(_))));
+        assert!(matches!(
+            load_states("/nonexistent/x.json"),
+            Err(LoadError::Io(_))
+        ));
     }
 }

@@ -18,7 +18,9 @@ impl core::fmt::Display for MotionError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
             MotionError::Capacity => write!(f, "too many pieces for the profile's capacity"),
-            MotionError::Discontinuous => write!(f, "piece is not contiguous in time or not finite"),
+            MotionError::Discontinuous => {
+                write!(f, "piece is not contiguous in time or not finite")
+            }
         }
     }
 }
@@ -45,7 +47,10 @@ impl<T: Real, const N: usize> Default for AxisTrajectory<T, N> {
 impl<T: Real, const N: usize> AxisTrajectory<T, N> {
     /// An empty profile.
     pub fn new() -> Self {
-        Self { pieces: [Piece::default(); N], len: 0 }
+        Self {
+            pieces: [Piece::default(); N],
+            len: 0,
+        }
     }
 
     /// Appends a piece; it must start when the previous one ends (to within 1e-9 s
@@ -119,7 +124,11 @@ impl<T: Real, const N: usize> AxisTrajectory<T, N> {
         if t_s >= last.t1_s() {
             let end = last.end();
             let dt = t_s - last.t1_s();
-            return AxisState { pos: end.pos + end.vel * dt, vel: end.vel, acc: T::zero() };
+            return AxisState {
+                pos: end.pos + end.vel * dt,
+                vel: end.vel,
+                acc: T::zero(),
+            };
         }
         // Binary search for the piece holding t_s (bounded by log2 N + 1 iterations).
         let (mut lo, mut hi) = (0usize, pieces.len());
@@ -130,7 +139,9 @@ impl<T: Real, const N: usize> AxisTrajectory<T, N> {
                 _ => hi = mid,
             }
         }
-        pieces.get(lo).map_or(AxisState::default(), |p| p.state_local(t_s - p.t0_s))
+        pieces
+            .get(lo)
+            .map_or(AxisState::default(), |p| p.state_local(t_s - p.t0_s))
     }
 }
 
@@ -141,7 +152,11 @@ mod tests {
     fn trapezoid<T: Real>() -> AxisTrajectory<T, 4> {
         // 1 m/s² for 1 s, cruise 1 s at 1 m/s, −1 m/s² for 1 s.
         let mut a = AxisTrajectory::<T, 4>::new();
-        let mut s = AxisState { pos: T::zero(), vel: T::zero(), acc: T::one() };
+        let mut s = AxisState {
+            pos: T::zero(),
+            vel: T::zero(),
+            acc: T::one(),
+        };
         for (i, acc) in [1.0, 0.0, -1.0].into_iter().enumerate() {
             s.acc = lit(acc);
             let p = Piece::from_state(lit(i as f64), T::one(), s, T::zero());
@@ -176,11 +191,23 @@ mod tests {
     fn capacity_and_gaps_are_errors() {
         let mut a = trapezoid::<f64>();
         let s = AxisState::default();
-        assert_eq!(a.push(Piece::from_state(3.5, 1.0, s, 0.0)), Err(MotionError::Discontinuous));
+        assert_eq!(
+            a.push(Piece::from_state(3.5, 1.0, s, 0.0)),
+            Err(MotionError::Discontinuous)
+        );
         a.push(Piece::from_state(3.0, 1.0, s, 0.0)).expect("fits");
-        assert_eq!(a.push(Piece::from_state(4.0, 1.0, s, 0.0)), Err(MotionError::Capacity));
+        assert_eq!(
+            a.push(Piece::from_state(4.0, 1.0, s, 0.0)),
+            Err(MotionError::Capacity)
+        );
         let mut b = AxisTrajectory::<f64, 2>::new();
-        assert_eq!(b.push(Piece::from_state(0.0, -1.0, s, 0.0)), Err(MotionError::Discontinuous));
-        assert_eq!(b.push(Piece::from_state(0.0, f64::NAN, s, 0.0)), Err(MotionError::Discontinuous));
+        assert_eq!(
+            b.push(Piece::from_state(0.0, -1.0, s, 0.0)),
+            Err(MotionError::Discontinuous)
+        );
+        assert_eq!(
+            b.push(Piece::from_state(0.0, f64::NAN, s, 0.0)),
+            Err(MotionError::Discontinuous)
+        );
     }
 }

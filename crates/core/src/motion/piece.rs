@@ -29,7 +29,11 @@ impl<T: Real> Piece<T> {
     pub fn from_state(t0_s: T, duration_s: T, s: AxisState<T>, jerk: T) -> Self {
         let half = lit::<T>(0.5);
         let sixth = lit::<T>(1.0 / 6.0);
-        Self { t0_s, duration_s, c: [s.pos, s.vel, s.acc * half, jerk * sixth] }
+        Self {
+            t0_s,
+            duration_s,
+            c: [s.pos, s.vel, s.acc * half, jerk * sixth],
+        }
     }
 
     /// End time, s.
