@@ -40,8 +40,14 @@ impl core::fmt::Display for PlanError {
             PlanError::OutOfRange(n) => write!(f, "{n} is out of range"),
             PlanError::InvalidInput(n) => write!(f, "invalid input: {n}"),
             PlanError::Infeasible(n) => write!(f, "infeasible: {n}"),
-            PlanError::TimeInfeasible { reason, earliest_t_hit_s } => {
-                write!(f, "infeasible at the requested time: {reason}; earliest {earliest_t_hit_s} s")
+            PlanError::TimeInfeasible {
+                reason,
+                earliest_t_hit_s,
+            } => {
+                write!(
+                    f,
+                    "infeasible at the requested time: {reason}; earliest {earliest_t_hit_s} s"
+                )
             }
         }
     }
