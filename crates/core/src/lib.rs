@@ -19,7 +19,9 @@
 extern crate std;
 
 pub mod ball;
+pub mod estimate;
 pub mod math;
 pub mod motion;
 pub mod plan;
+pub mod predict;
 pub mod strike;

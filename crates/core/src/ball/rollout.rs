@@ -158,6 +158,19 @@ impl<T: Real> Rollout<T> {
         &self.state
     }
 
+    /// Table contact time left after the last step, s: while `> 0` the ball is still
+    /// sliding on the top (centre at z = r) after a bounce and takes off when it runs out.
+    pub fn dwell_left_s(&self) -> T {
+        self.dwell_left_s
+    }
+
+    /// The rollout starting in contact with the table, `dwell_s` before take-off (the
+    /// continuation of a contact begun before `t0_s`; clamped to `[0, model dwell]`).
+    pub(crate) fn with_dwell_left_s(mut self, dwell_s: T) -> Self {
+        self.dwell_left_s = dwell_s.max(T::zero()).min(self.model.bounce.dwell_s);
+        self
+    }
+
     fn time_at(&self, step: u32) -> T {
         self.t0_s + lit::<T>(f64::from(step)) * self.opts.dt_s
     }

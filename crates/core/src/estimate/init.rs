@@ -1,0 +1,251 @@
+//! The filter's initial state: a weighted least-squares quadratic through the first frames,
+//! with a χ² test on its residuals and a leave-one-out retry for a single bad frame.
+
+use super::jacobian::{Mat9, set};
+use super::observation::Observation;
+use super::params::EstimatorParams;
+use crate::ball::BallState;
+use crate::math::{Real, Vec3, lit};
+use nalgebra::{Matrix3, Vector3};
+
+/// Most frames an initial fit takes (the bound of [`EstimatorParams::init_frames`]).
+pub(crate) const MAX_FIT_FRAMES: usize = 32;
+
+/// Largest speed a fit may return, m/s (the fastest smashes are ~30 m/s).
+const MAX_SPEED_M_S: f64 = 50.0;
+
+/// The upper `p = 0.999` quantile of χ² with `k` degrees of freedom (Wilson–Hilferty).
+pub(crate) fn chi2_999(k: usize) -> f64 {
+    if k == 0 {
+        return 0.0;
+    }
+    let k = k as f64;
+    let z = 3.0902; // standard normal quantile of 0.999
+    let c = 2.0 / (9.0 * k);
+    let m = 1.0 - c + z * nalgebra::ComplexField::sqrt(c);
+    k * m * m * m
+}
+
+/// A fixed-capacity set of frames for a fit.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Frames<T: Real> {
+    buf: [Option<Observation<T>>; MAX_FIT_FRAMES],
+    n: usize,
+}
+
+impl<T: Real> Frames<T> {
+    pub(crate) fn new() -> Self {
+        Self {
+            buf: [None; MAX_FIT_FRAMES],
+            n: 0,
+        }
+    }
+
+    /// Appends a frame; ignored when full.
+    pub(crate) fn push(&mut self, o: Observation<T>) {
+        if let Some(slot) = self.buf.get_mut(self.n) {
+            *slot = Some(o);
+            self.n += 1;
+        }
+    }
+
+    pub(crate) fn len(&self) -> usize {
+        self.n
+    }
+
+    pub(crate) fn get(&self, i: usize) -> Option<&Observation<T>> {
+        self.buf.get(i).and_then(Option::as_ref)
+    }
+
+    fn iter_except(&self, skip: Option<usize>) -> impl Iterator<Item = &Observation<T>> + '_ {
+        (0..self.n)
+            .filter(move |i| Some(*i) != skip)
+            .filter_map(move |i| self.get(i))
+    }
+}
+
+/// An initial state: position and velocity from the fit, zero spin, and its covariance.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Fit<T: Real> {
+    /// Time of the state: the newest frame the fit used, µs.
+    pub t_us: u64,
+    /// Index (in the [`Frames`]) of that frame.
+    pub last: usize,
+    /// Frames the fit used.
+    pub used: usize,
+    pub state: BallState<T>,
+    pub cov: Mat9<T>,
+    /// χ² of the residuals over its `p = 0.999` bound (≤ 1 passes).
+    pub score: T,
+}
+
+/// Fits `p(t) = p₀ + v₀ t + a t²/2` per axis to the frames (all, or all but `skip`),
+/// weighting each axis by `σ² + σ_t² v²`. `None` when there are too few frames, the
+/// normal matrix is singular, the residuals fail the χ² test or the speed is absurd.
+pub(crate) fn fit<T: Real>(
+    frames: &Frames<T>,
+    skip: Option<usize>,
+    params: &EstimatorParams<T>,
+) -> Option<Fit<T>> {
+    let used = frames.iter_except(skip).count();
+    if used < usize::from(super::params::MIN_INIT_FRAMES) {
+        return None;
+    }
+    let (last, newest) = (0..frames.len())
+        .rev()
+        .filter(|i| Some(*i) != skip)
+        .find_map(|i| frames.get(i).map(|o| (i, *o)))?;
+    let first = frames.iter_except(skip).next()?;
+    let span_us = newest.t_us.checked_sub(first.t_us)?;
+    if span_us == 0 {
+        return None;
+    }
+    let span = lit::<T>(span_us as f64 * 1e-6);
+    let half = lit::<T>(0.5);
+    // Normalised time τ ∈ [−1, 0] keeps the normal matrix well conditioned in f32.
+    let phi = |o: &Observation<T>| {
+        let dt_us = newest.t_us.saturating_sub(o.t_us);
+        let tau = -lit::<T>(dt_us as f64 * 1e-6) / span;
+        Vector3::new(T::one(), tau, half * tau * tau)
+    };
+    let mut n = Matrix3::zeros();
+    let mut b = Matrix3::zeros(); // column k: Σ φ p_k
+    for o in frames.iter_except(skip) {
+        let f = phi(o);
+        n += f * f.transpose();
+        b += f * o.pos.transpose();
+    }
+    let ninv = n.cholesky()?.inverse();
+    let c = ninv * b; // column k: (p₀, v₀·span, a·span²) of axis k
+    let g = |m: &Matrix3<T>, i: usize, j: usize| m.get((i, j)).copied().unwrap_or_else(T::zero);
+    let row = |i: usize| Vec3::new(g(&c, i, 0), g(&c, i, 1), g(&c, i, 2));
+    let p0 = row(0);
+    let v0 = row(1) / span;
+    let speed = v0.norm();
+    if !speed.is_finite() || speed > lit(MAX_SPEED_M_S) || !crate::math::finite3(&p0) {
+        return None;
+    }
+    let s2 = params.meas_sigma_m * params.meas_sigma_m;
+    let j2 = params.time_jitter_sigma_s * params.time_jitter_sigma_s;
+    let var = Vec3::new(
+        s2 + j2 * v0.x * v0.x,
+        s2 + j2 * v0.y * v0.y,
+        s2 + j2 * v0.z * v0.z,
+    );
+    let mut chi2 = T::zero();
+    for o in frames.iter_except(skip) {
+        let f = phi(o);
+        let pred = c.transpose() * f;
+        let r = o.pos - pred;
+        chi2 += r.x * r.x / var.x + r.y * r.y / var.y + r.z * r.z / var.z;
+    }
+    let bound = lit::<T>(chi2_999(3 * (used - 3)));
+    let score = chi2 / bound;
+    if !score.is_finite() || score > T::one() {
+        return None;
+    }
+    let mut cov = Mat9::zeros();
+    let k = params.init_cov_scale;
+    let (n00, n01, n11) = (g(&ninv, 0, 0), g(&ninv, 0, 1), g(&ninv, 1, 1));
+    for (i, vi) in [var.x, var.y, var.z].into_iter().enumerate() {
+        set(&mut cov, i, i, k * vi * n00);
+        set(&mut cov, i, i + 3, k * vi * n01 / span);
+        set(&mut cov, i + 3, i, k * vi * n01 / span);
+        set(&mut cov, i + 3, i + 3, k * vi * n11 / (span * span));
+        let w = params.spin_prior_sigma_rad_s;
+        set(&mut cov, i + 6, i + 6, w * w);
+    }
+    Some(Fit {
+        t_us: newest.t_us,
+        last,
+        used,
+        state: BallState::new(p0, v0, Vec3::zeros()),
+        cov,
+        score,
+    })
+}
+
+/// The fit of all frames, or — when it fails and there are at least 5 — the best passing
+/// leave-one-out fit (one outlier among the frames).
+pub(crate) fn robust_fit<T: Real>(
+    frames: &Frames<T>,
+    params: &EstimatorParams<T>,
+) -> Option<Fit<T>> {
+    if let Some(f) = fit(frames, None, params) {
+        return Some(f);
+    }
+    if frames.len() < usize::from(super::params::MIN_INIT_FRAMES) + 1 {
+        return None;
+    }
+    (0..frames.len())
+        .filter_map(|i| fit(frames, Some(i), params))
+        .min_by(|a, b| {
+            a.score
+                .partial_cmp(&b.score)
+                .unwrap_or(core::cmp::Ordering::Equal)
+        })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::to_f64;
+
+    fn frames<T: Real>(outlier: Option<usize>) -> Frames<T> {
+        let mut f = Frames::new();
+        for k in 0..6u64 {
+            let t = k as f64 * 0.01;
+            let mut p = [0.1 - 1.0 * t, 1.0 - 5.0 * t, 0.3 + 1.0 * t - 4.9 * t * t];
+            // A little deterministic noise (< 1 mm).
+            p[0] += 0.0007 * ((k * 7 % 5) as f64 - 2.0) / 2.0;
+            p[2] -= 0.0005 * ((k * 3 % 4) as f64 - 1.5) / 1.5;
+            if outlier == Some(k as usize) {
+                p[1] += 0.3;
+            }
+            let pos = Vec3::new(lit(p[0]), lit(p[1]), lit(p[2]));
+            f.push(Observation {
+                t_us: 1_000_000 + k * 10_000,
+                pos,
+            });
+        }
+        f
+    }
+
+    fn fit_recovers<T: Real>() {
+        let p = EstimatorParams::<T>::default();
+        let f = robust_fit(&frames::<T>(None), &p).expect("fits");
+        assert_eq!(f.t_us, 1_050_000);
+        let v = f.state.vel;
+        assert!((to_f64(v.y) + 5.0).abs() < 0.1, "vy {}", to_f64(v.y));
+        // z velocity at t = 0.05: 1 − 9.8·0.05 = 0.51.
+        assert!((to_f64(v.z) - 0.51).abs() < 0.2, "vz {}", to_f64(v.z));
+        assert!(
+            fit(&frames::<T>(Some(3)), None, &p).is_none(),
+            "outlier fails the χ² test"
+        );
+        let f = robust_fit(&frames::<T>(Some(3)), &p).expect("leave one out");
+        assert!((to_f64(f.state.vel.y) + 5.0).abs() < 0.1);
+        assert_eq!(f.last, 5);
+        let f = robust_fit(&frames::<T>(Some(5)), &p).expect("leave the newest out");
+        assert_eq!(f.last, 4);
+        assert_eq!(f.t_us, 1_040_000);
+    }
+
+    #[test]
+    fn init_fit_f64() {
+        fit_recovers::<f64>();
+    }
+
+    #[test]
+    fn init_fit_f32() {
+        fit_recovers::<f32>();
+    }
+
+    #[test]
+    fn chi2_quantiles() {
+        // Tabulated: χ²₀.₉₉₉(3) = 16.27, (6) = 22.46, (30) = 59.70.
+        assert!((chi2_999(3) - 16.27).abs() < 0.3);
+        assert!((chi2_999(6) - 22.46).abs() < 0.3);
+        assert!((chi2_999(30) - 59.70).abs() < 0.3);
+    }
+}
