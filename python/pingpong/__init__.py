@@ -11,5 +11,6 @@ from __future__ import annotations
 
 from pingpong._core import __version__
 from pingpong.ball import simulate_ball
+from pingpong.predict import Predictor
 
-__all__ = ["__version__", "simulate_ball"]
+__all__ = ["Predictor", "__version__", "simulate_ball"]

@@ -8,10 +8,12 @@ use pyo3::prelude::*;
 
 mod ball;
 mod errors;
+mod predict;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(ball::simulate_ball, m)?)?;
+    m.add_class::<predict::PyPredictor>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

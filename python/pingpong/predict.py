@@ -1,0 +1,181 @@
+"""Ball-state estimation and prediction from timestamped stereo frames.
+
+:class:`Predictor` wraps the core's EKF on ``[p, v, omega]`` (see ``docs/estimation.md``):
+feed it frames ``(t_s, xyz)`` (table frame T, seconds, metres), read the estimate, its
+quality, and the predicted bounce and plane crossings.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+
+from pingpong import _core
+from pingpong._validate import FloatArray, as_float, as_float_array, vec3
+
+Outcome = Literal["buffering", "initialized", "accepted", "rejected", "reinitialized", "other"]
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """The ball's estimated state at ``t_s`` (frame T, SI units) with its uncertainty."""
+
+    t_s: float
+    position: FloatArray
+    velocity: FloatArray
+    spin: FloatArray
+    pos_sigma_m: float
+    vel_sigma_m_s: float
+    spin_sigma_rad_s: float
+    contact_left_s: float
+
+
+@dataclass(frozen=True)
+class Quality:
+    """The estimator's account of its estimate (``usable``: good enough to act on)."""
+
+    usable: bool
+    initialized: bool
+    frames_used: int
+    frames_rejected: int
+    consecutive_rejections: int
+    nis_mean: float
+    pos_sigma_m: float
+    vel_sigma_m_s: float
+    spin_sigma_rad_s: float
+    bounces_seen: int
+
+
+@dataclass(frozen=True)
+class Bounce:
+    """A predicted table bounce: touch time and point, and the state right after it."""
+
+    t_s: float
+    time_left_s: float
+    point: FloatArray
+    velocity_before: FloatArray
+    position: FloatArray
+    velocity: FloatArray
+    spin: FloatArray
+    takeoff_t_s: float
+
+
+@dataclass(frozen=True)
+class Crossing:
+    """A predicted plane crossing: time, time left from the estimate, state there."""
+
+    t_s: float
+    time_left_s: float
+    position: FloatArray
+    velocity: FloatArray
+    spin: FloatArray
+    bounces: int
+
+
+def _a(x: Any) -> FloatArray:
+    return np.asarray(x, dtype=np.float64)
+
+
+class Predictor:
+    """EKF ball-state estimator over the core's flight and bounce model (f64).
+
+    Args:
+        meas_sigma_m: standard deviation of each measured coordinate, m (default 2 mm).
+        gate_chi2: outlier gate on the normalised innovation squared (chi2, 3 dof).
+        time_jitter_sigma_s: standard deviation of the frames' timestamp error, s.
+
+    Raises:
+        ValueError: non-finite or out-of-range parameters.
+    """
+
+    def __init__(
+        self,
+        meas_sigma_m: float = 0.002,
+        gate_chi2: float = 16.27,
+        time_jitter_sigma_s: float = 0.0003,
+    ) -> None:
+        self._p = _core.Predictor(
+            as_float(meas_sigma_m, "meas_sigma_m", positive=True),
+            as_float(gate_chi2, "gate_chi2", positive=True),
+            as_float(time_jitter_sigma_s, "time_jitter_sigma_s"),
+        )
+
+    def update(self, t_s: float, position: Any) -> Outcome:
+        """Feeds one frame: time ``t_s`` (s, >= 0, increasing), ball centre (3,) in frame T."""
+        out: Outcome = self._p.update(as_float(t_s, "t_s"), vec3(position, "position"))
+        return out
+
+    def feed(self, frames: Any) -> list[Outcome]:
+        """Feeds an (N, 4) array of frames ``t_s, x, y, z`` in time order."""
+        arr = as_float_array(frames, "frames", (None, 4))
+        return [self.update(float(r[0]), r[1:4]) for r in arr]
+
+    def reset(self) -> None:
+        """Drops the track."""
+        self._p.reset()
+
+    def estimate(self) -> Estimate | None:
+        """The current estimate, or None before the first one."""
+        d = self._p.estimate()
+        if d is None:
+            return None
+        return Estimate(
+            t_s=d["t_s"],
+            position=_a(d["position"]),
+            velocity=_a(d["velocity"]),
+            spin=_a(d["spin"]),
+            pos_sigma_m=d["pos_sigma_m"],
+            vel_sigma_m_s=d["vel_sigma_m_s"],
+            spin_sigma_rad_s=d["spin_sigma_rad_s"],
+            contact_left_s=d["contact_left_s"],
+        )
+
+    def quality(self) -> Quality:
+        """The estimator's quality measure."""
+        return Quality(**self._p.quality())
+
+    def predict_bounce(self, own_half: bool = True) -> Bounce | None:
+        """The predicted bounce (``own_half``: the first on the robot's half, y < 0)."""
+        d = self._p.predict_bounce(bool(own_half))
+        if d is None:
+            return None
+        return Bounce(
+            t_s=d["t_s"],
+            time_left_s=d["time_left_s"],
+            point=_a(d["point"]),
+            velocity_before=_a(d["velocity_before"]),
+            position=_a(d["position"]),
+            velocity=_a(d["velocity"]),
+            spin=_a(d["spin"]),
+            takeoff_t_s=d["takeoff_t_s"],
+        )
+
+    def predict_crossing(
+        self,
+        axis: Literal["z", "y"],
+        value_m: float,
+        direction: Literal["rising", "falling", "either"] = "rising",
+        after_own_bounce: bool = True,
+    ) -> Crossing | None:
+        """The predicted crossing of the plane ``axis = value_m`` (frame T), or None.
+
+        ``after_own_bounce`` counts only crossings after the robot's bounce. Returns None
+        without an estimate or when the ball never gets there (net, edge, floor, horizon).
+        """
+        if axis not in ("z", "y"):
+            raise ValueError(f"axis must be 'z' or 'y', got {axis!r}")
+        if direction not in ("rising", "falling", "either"):
+            raise ValueError(f"direction must be 'rising', 'falling' or 'either', got {direction!r}")
+        d = self._p.predict_crossing(axis, as_float(value_m, "value_m"), direction, bool(after_own_bounce))
+        if d is None:
+            return None
+        return Crossing(
+            t_s=d["t_s"],
+            time_left_s=d["time_left_s"],
+            position=_a(d["position"]),
+            velocity=_a(d["velocity"]),
+            spin=_a(d["spin"]),
+            bounces=d["bounces"],
+        )

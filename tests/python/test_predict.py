@@ -1,0 +1,117 @@
+"""Predictor: tracking simulated frames, predictions against the truth, bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import pingpong
+
+
+def truth() -> np.ndarray:
+    # a rally-like ball toward the robot, sampled by the core's model at 1 ms
+    return pingpong.simulate_ball([0.1, 1.2, 0.40], [-0.3, -5.0, 0.8], [-20.0, 0.0, 5.0], 1.0)
+
+
+def frames(tr: np.ndarray, t_end: float, sigma: float, seed: int = 1) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    rows = tr[(np.arange(len(tr)) % 10 == 0) & (tr[:, 0] <= t_end)]
+    out = rows[:, :4].copy()
+    out[:, 1:] += rng.normal(0.0, sigma, size=(len(out), 3))
+    return out
+
+
+def test_tracks_and_predicts_the_strike_crossing() -> None:
+    tr = truth()
+    # the truth's rising crossing of z = 0.25 after the own-half bounce (interpolated)
+    bounce_rows = np.nonzero((tr[:-1, 6] < 0) & (tr[1:, 6] > 0))[0]
+    after = bounce_rows[0] + 1
+    up = np.nonzero((tr[after:-1, 3] < 0.25) & (tr[after + 1 :, 3] >= 0.25))[0][0] + after
+    w = (0.25 - tr[up, 3]) / (tr[up + 1, 3] - tr[up, 3])
+    t_cross = tr[up, 0] + w * (tr[up + 1, 0] - tr[up, 0])
+    xy_cross = tr[up, 1:3] + w * (tr[up + 1, 1:3] - tr[up, 1:3])
+    p = pingpong.Predictor()
+    assert p.estimate() is None and not p.quality().usable
+    # frames until 150 ms before the crossing
+    outcomes = p.feed(frames(tr, t_cross - 0.15, 0.002))
+    assert outcomes[0] == "buffering" and "accepted" in outcomes
+    q = p.quality()
+    assert q.usable and q.initialized and q.frames_used >= 10
+    e = p.estimate()
+    assert e is not None and e.position.shape == (3,)
+    i = int(round(e.t_s / 0.001))
+    assert np.linalg.norm(e.position - tr[i, 1:4]) < 0.005
+    assert np.linalg.norm(e.velocity - tr[i, 4:7]) < 0.15
+    c = p.predict_crossing("z", 0.25)
+    assert c is not None
+    assert abs(c.t_s - t_cross) < 0.003
+    assert np.linalg.norm(c.position[:2] - xy_cross) < 0.01
+    assert c.time_left_s > 0 and c.bounces == 1
+    b = p.predict_bounce()
+    assert b is not None and b.point[1] < 0 and abs(b.point[2] - 0.02) < 1e-9
+    assert abs(b.t_s - tr[bounce_rows[0], 0]) < 0.004
+
+
+def test_outlier_is_rejected() -> None:
+    tr = truth()
+    fr = frames(tr, 0.2, 0.002)
+    p = pingpong.Predictor()
+    p.feed(fr[:-1])
+    bad = fr[-1].copy()
+    bad[3] += 0.3
+    assert p.update(float(bad[0]), bad[1:]) == "rejected"
+
+
+def test_no_crossing_for_a_plane_never_reached() -> None:
+    p = pingpong.Predictor()
+    p.feed(frames(truth(), 0.2, 0.002))
+    assert p.predict_crossing("z", 3.0) is None
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        (float("nan"), [0.0, 0.0, 0.3]),
+        (-1.0, [0.0, 0.0, 0.3]),
+        (0.1, [0.0, np.inf, 0.3]),
+        (0.1, [0.0, 0.3]),
+    ],
+)
+def test_bad_frames_raise(args: tuple[float, list[float]]) -> None:
+    with pytest.raises(ValueError):
+        pingpong.Predictor().update(*args)
+
+
+def test_out_of_order_frames_raise() -> None:
+    p = pingpong.Predictor()
+    p.update(0.02, [0.0, 1.0, 0.3])
+    with pytest.raises(ValueError):
+        p.update(0.01, [0.0, 1.0, 0.3])
+
+
+def test_bad_parameters_and_queries_raise() -> None:
+    with pytest.raises(ValueError):
+        pingpong.Predictor(meas_sigma_m=0.0)
+    with pytest.raises(ValueError):
+        pingpong.Predictor(gate_chi2=float("nan"))
+    p = pingpong.Predictor()
+    with pytest.raises(ValueError):
+        p.predict_crossing("x", 0.2)  # type: ignore[arg-type]
+    with pytest.raises(ValueError):
+        p.predict_crossing("z", float("inf"))
+    with pytest.raises(ValueError):
+        p.feed(np.zeros((3, 3)))
+    with pytest.raises(TypeError):
+        p.feed("frames")
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.floats(allow_nan=True, allow_infinity=True), min_size=4, max_size=4))
+def test_fuzzed_frames_never_crash(row: list[float]) -> None:
+    p = pingpong.Predictor()
+    try:
+        p.update(row[0], row[1:])
+    except ValueError:
+        assert not all(np.isfinite(row)) or not 0 <= row[0] <= 1e9
