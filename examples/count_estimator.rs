@@ -1,0 +1,47 @@
+//! Workload for instruction counts (`scripts/instructions.sh` runs it under callgrind):
+//! `count_estimator N` tracks one ball through 15 frames, then performs N extra estimator
+//! updates (f64) on copies of the tracked estimator, and N predictions to the strike plane.
+//! The difference between two runs with different N divided by the difference in N gives
+//! the instructions of one update plus one prediction; `update`/`predict` alone with a
+//! second argument.
+use pingpong::core::ball::BallModel;
+use pingpong::core::estimate::{Estimator, EstimatorParams, Observation};
+use pingpong::core::math::Vec3;
+use pingpong::core::predict::{Plane, PredictOptions, predict_crossing};
+use std::hint::black_box;
+
+fn frame(k: u64) -> Observation<f64> {
+    let t = k as f64 * 0.01;
+    let p = Vec3::new(0.1 - 0.3 * t, 1.2 - 5.0 * t, 0.40 + 0.8 * t - 4.9 * t * t);
+    Observation::new(1_000_000 + k * 10_000, p).expect("finite frame")
+}
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let n: u32 = args.next().and_then(|a| a.parse().ok()).unwrap_or(0);
+    let what = args.next().unwrap_or_else(|| "both".into());
+    let model = BallModel::<f64>::default();
+    let mut est = Estimator::<f64>::new(EstimatorParams::default(), model).expect("valid");
+    for k in 0..15 {
+        let _ = est.update(frame(k));
+    }
+    let next = frame(15);
+    let e = est.estimate().expect("tracking");
+    let opts = PredictOptions::default().with_contact_left_s(e.contact_left_s);
+    let plane = Plane::height_rising_after_own_bounce(0.25);
+    for _ in 0..n {
+        if what != "predict" {
+            let mut copy = black_box(est.clone());
+            let _ = black_box(copy.update(black_box(next)));
+        }
+        if what != "update" {
+            let _ = black_box(predict_crossing(
+                black_box(&e.state),
+                0.0,
+                &model,
+                plane,
+                opts,
+            ));
+        }
+    }
+}
