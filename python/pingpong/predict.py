@@ -161,7 +161,8 @@ class Predictor:
     ) -> Crossing | None:
         """The predicted crossing of the plane ``axis = value_m`` (frame T), or None.
 
-        ``after_own_bounce`` counts only crossings after the robot's bounce. Returns None
+        ``after_own_bounce`` counts only crossings after the robot's bounce (from now on
+        once the estimator has seen that bounce). Returns None
         without an estimate or when the ball never gets there (net, edge, floor, horizon).
         """
         if axis not in ("z", "y"):

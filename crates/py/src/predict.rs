@@ -179,7 +179,9 @@ impl PyPredictor {
                 )));
             }
         };
-        let after = after_own_bounce.then_some(BounceSelector::OwnHalf);
+        // Once the robot's bounce is behind the estimate, "after it" means from now on.
+        let after = (after_own_bounce && !self.est.own_half_bounce_seen())
+            .then_some(BounceSelector::OwnHalf);
         let plane = match axis {
             "z" => Plane::Height {
                 z_m: value_m,
