@@ -9,13 +9,21 @@
 //!   profile it is sampled with, by arc length or by time;
 //! - [`PlanError`]: the stage's error.
 
+mod axis_profile;
 mod error;
+mod limits;
 mod path;
+mod strike_plan;
 mod yang;
 
 pub use error::PlanError;
+pub use limits::{AXES, Axis, AxisLimits, GantryLimits};
 pub use path::{
     PATH_CAPACITY, PROFILE_CAPACITY, Path, PathPoint, Segment, SegmentGeom, SpeedPhase,
     SpeedProfile, TimeSample, Turn, wrap_angle,
+};
+pub use strike_plan::{
+    DEFAULT_FOLLOW_THROUGH_S, DEFAULT_HOME, STRIKE_PIECES, StrikeInput, StrikeTrajectory,
+    plan_strike, plan_strike_into,
 };
 pub use yang::{Infeasibility, YangMode, YangParams, YangPlan, yang_plan};
