@@ -514,6 +514,92 @@ pub fn plan_strike_into<T: Real>(
     Ok(())
 }
 
+/// Brakes every axis from `current` at its full deceleration to rest, then (with
+/// `home = Some`) returns it home time-optimally: the e-stop ramp and the abandon path.
+/// Braking at full deceleration stops an axis sooner than any other motion within its
+/// limits, so from any state of a valid plan it stays within the travel; a current state
+/// that cannot stop within the travel is refused.
+///
+/// The result's `t_hit_s` is 0 (there is no strike), `t_stopped_s` is when every axis is at
+/// rest after braking, `duration_s` when every axis is home (equal to `t_stopped_s` without
+/// `home`).
+///
+/// Errors: [`PlanError::InvalidInput`] for non-finite states, [`PlanError::Infeasible`] when
+/// an axis cannot stop within its travel or home is outside it, and the errors of
+/// [`GantryLimits::validate`].
+pub fn plan_stop<T: Real>(
+    current: &[AxisState<T>; AXES],
+    home: Option<[T; AXES]>,
+    limits: &GantryLimits<T>,
+) -> Result<StrikeTrajectory<T>, PlanError> {
+    limits.validate()?;
+    let mut out = StrikeTrajectory::default();
+    let mut t_stopped = T::zero();
+    let mut duration = T::zero();
+    for (i, ((traj, cur), lim)) in out
+        .axes
+        .iter_mut()
+        .zip(current.iter())
+        .zip(limits.axes.iter())
+        .enumerate()
+    {
+        if !(cur.pos.is_finite() && cur.vel.is_finite()) {
+            return Err(PlanError::InvalidInput("current axis state is not finite"));
+        }
+        let stop = axis_profile::stop_point(cur.pos, cur.vel, lim.acc_max);
+        let tol = axis_profile::tol_pos(lim);
+        if stop < lim.min - tol || stop > lim.max + tol {
+            return Err(PlanError::Infeasible(
+                "an axis cannot stop within its travel",
+            ));
+        }
+        let mut s = AxisState {
+            pos: cur.pos,
+            vel: cur.vel,
+            acc: T::zero(),
+        };
+        let mut t = T::zero();
+        if cur.vel != T::zero() {
+            let brake = -cur.vel.signum() * lim.acc_max;
+            push_phase(traj, &mut s, &mut t, cur.vel.abs() / lim.acc_max, brake)?;
+        }
+        s.vel = T::zero();
+        s.pos = s.pos.max(lim.min).min(lim.max);
+        t_stopped = t_stopped.max(t);
+        if let Some(target) = home.as_ref().and_then(|h| h.get(i)) {
+            if !target.is_finite() || *target < lim.min || *target > lim.max {
+                return Err(PlanError::Infeasible("home is outside the travel"));
+            }
+            let (t_acc, t_cruise, acc) = axis_profile::rest_to_rest(s.pos, *target, lim);
+            push_phase(traj, &mut s, &mut t, t_acc, acc)?;
+            push_phase(traj, &mut s, &mut t, t_cruise, T::zero())?;
+            push_phase(traj, &mut s, &mut t, t_acc, -acc)?;
+        }
+        if traj.is_empty() {
+            // Already at rest (and home): one zero-length piece holds the position.
+            push_hold(traj, s.pos)?;
+        }
+        duration = duration.max(traj.t_end_s());
+    }
+    out.t_stopped_s = t_stopped;
+    out.duration_s = duration;
+    Ok(out)
+}
+
+/// A zero-length piece at rest at `pos`.
+fn push_hold<T: Real>(
+    traj: &mut AxisTrajectory<T, STRIKE_PIECES>,
+    pos: T,
+) -> Result<(), PlanError> {
+    let rest = AxisState {
+        pos,
+        vel: T::zero(),
+        acc: T::zero(),
+    };
+    traj.push(Piece::from_state(T::zero(), T::zero(), rest, T::zero()))
+        .map_err(|_| PlanError::Infeasible("piece capacity of the strike trajectory"))
+}
+
 #[cfg(test)]
 #[path = "strike_plan_tests.rs"]
 mod tests;

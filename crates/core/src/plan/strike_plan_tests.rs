@@ -656,3 +656,64 @@ fn trajectory_is_small_and_copy() {
     // 5 axes × 8 pieces × 6 scalars (+ lengths, times).
     assert!(core::mem::size_of::<StrikeTrajectory<f32>>() < 1100);
 }
+
+#[test]
+fn stop_brakes_within_travel_and_returns_home() {
+    let limits = GantryLimits::<f64>::default();
+    let mut current = [AxisState::default(); AXES];
+    // X moving toward +x at 2 m/s from 0.5 m: stops at 0.5 + 4 / 40 = 0.6 m.
+    current[0] = AxisState {
+        pos: 0.5,
+        vel: 2.0,
+        acc: 0.0,
+    };
+    current[1] = AxisState {
+        pos: 0.8,
+        vel: -1.0,
+        acc: 0.0,
+    };
+    current[2] = AxisState {
+        pos: 0.3,
+        vel: 0.0,
+        acc: 0.0,
+    };
+    let home = DEFAULT_HOME.map(|h| h);
+    let t = plan_stop(&current, Some(home), &limits).expect("can stop");
+    // X brakes for 0.1 s to 0.6 m (then heads home).
+    let x_stop = t.at_time(0.1)[0];
+    assert!((x_stop.pos - 0.6).abs() < 1e-9 && x_stop.vel.abs() < 1e-9);
+    let end = t.at_time(t.duration_s() + 1.0);
+    for (e, h) in end.iter().zip(home.iter()) {
+        assert!((e.pos - h).abs() < 1e-9 && e.vel.abs() < 1e-12);
+    }
+    // Never past a limit on the way (1 ms sampling).
+    let mut k = 0.0;
+    while k <= t.duration_s() {
+        for (s, lim) in t.at_time(k).iter().zip(limits.axes.iter()) {
+            assert!(s.pos >= lim.min - 1e-9 && s.pos <= lim.max + 1e-9);
+            assert!(s.vel.abs() <= lim.vel_max + 1e-9 && s.acc.abs() <= lim.acc_max + 1e-9);
+        }
+        k += 1e-3;
+    }
+    // Without home: at rest where it stopped.
+    let t2 = plan_stop(&current, None, &limits).expect("can stop");
+    let stopped = t2.at_time(t2.t_stopped_s());
+    assert!((stopped[0].pos - 0.6).abs() < 1e-9);
+    assert!(stopped.iter().all(|s| s.vel.abs() < 1e-9));
+    assert!((t2.at_time(10.0)[0].pos - 0.6).abs() < 1e-9);
+    // A state that cannot stop within the travel is refused.
+    current[0] = AxisState {
+        pos: 0.75,
+        vel: 3.0,
+        acc: 0.0,
+    };
+    assert!(matches!(
+        plan_stop(&current, None, &limits),
+        Err(PlanError::Infeasible(_))
+    ));
+    current[0].vel = f64::NAN;
+    assert!(matches!(
+        plan_stop(&current, None, &limits),
+        Err(PlanError::InvalidInput(_))
+    ));
+}
