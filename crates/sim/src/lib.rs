@@ -1,6 +1,34 @@
-//! pingpong-sim: the host side around the core: real ball-state data sets now, the
-//! closed-loop rapier simulator as it lands.
+//! pingpong-sim: the host side around the core — real ball-state data sets and the
+//! closed-loop world the robot's controller is proven in before hardware
+//! (`docs/simulator.md`).
 //!
+//! - [`world`]: [`World`] ties everything together on a fixed time grid;
+//! - [`config`]: the world's serde-able configuration with defaults and validation;
+//! - [`gantry`]: the 5-DOF rapier gantry, its stepper and servo drives, the limit monitor;
+//! - [`truth_ball`]: the sim's own ball (sub-stepped flight, table, net, floor, paddle)
+//!   with per-trial physics drawn around the nominal values;
+//! - [`paddle`]: the paddle disc, parry time of impact, the rubber's impact model;
+//! - [`vision`]: the stereo camera (rate, latency, noise, drops, outliers, jitter);
+//! - [`launcher`]: incoming balls from real states and a parametric launcher;
+//! - [`opponent`]: a simple opponent returning balls for rallies;
+//! - [`referee`]: legal returns, landing points and why a miss was a miss;
+//! - [`rng`]: the seeded, value-stable random streams;
 //! - [`states`]: loader of DeepMind's real post-hit ball states (JSON).
 
+pub mod config;
+pub mod gantry;
+pub mod launcher;
+pub mod opponent;
+pub mod paddle;
+pub mod referee;
+pub mod rng;
 pub mod states;
+pub mod truth_ball;
+pub mod vision;
+pub mod world;
+
+pub use config::{Axis, SimConfig};
+pub use gantry::{AxisCommand, AxisCommands, JointState};
+pub use referee::{MissReason, StrokeRecord, Verdict};
+pub use vision::Observation;
+pub use world::{StepOutput, World, WorldEvent};
