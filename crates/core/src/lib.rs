@@ -24,4 +24,5 @@ pub mod math;
 pub mod motion;
 pub mod plan;
 pub mod predict;
+pub mod pulse;
 pub mod strike;
