@@ -11,15 +11,15 @@ PIP := $(VENV)/bin/pip
 THUMB := thumbv7em-none-eabihf
 CARGO ?= cargo
 
-.PHONY: demo test setup venv thumb rust-checks nostd-check python-build python-test bench
+.PHONY: demo test setup venv thumb qemu rust-checks firmware python-build python-test bench
 
-demo: setup python-build
+demo: venv python-build
 	$(PY) -m pingpong demo
 
-test: setup rust-checks nostd-check python-build python-test
+test: setup rust-checks firmware python-build python-test
 	@echo "make test: all checks passed"
 
-setup: venv thumb
+setup: venv thumb qemu
 
 venv: $(VENV)/.installed
 
@@ -34,16 +34,22 @@ thumb:
 	@rustup component list --installed | grep -q '^clippy' || rustup component add clippy
 	@rustup component list --installed | grep -q '^rustfmt' || rustup component add rustfmt
 
+# Debian's qemu-system-arm runs the firmware image (issue 7).
+qemu:
+	@command -v qemu-system-arm >/dev/null || { apt-get update -qq && apt-get install -y -qq qemu-system-arm >/dev/null; }
+
 rust-checks:
 	$(CARGO) fmt --all --check
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
 	$(CARGO) test --workspace
 
-# pingpong-core linked into a bare-metal binary with no global allocator: any allocation
-# in the core fails this link.
-nostd-check:
-	cd crates/nostd-check && $(CARGO) build --release --target $(THUMB) --target-dir ../../target
-	cd crates/nostd-check && $(CARGO) clippy --release --target $(THUMB) --target-dir ../../target -- -D warnings
+# The firmware image: pingpong-core linked for thumbv7em-none-eabihf with no global
+# allocator (any allocation in the core fails this link), then run under QEMU (Cortex-M4F)
+# and compared with the same replay on the host.
+firmware: thumb qemu
+	cd crates/firmware && $(CARGO) build --release --target-dir ../../target
+	cd crates/firmware && $(CARGO) clippy --release --target-dir ../../target -- -D warnings
+	$(CARGO) test --release --test firmware_replay -- --include-ignored
 
 python-build: venv
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet

@@ -1,5 +1,5 @@
 //! Workload for instruction counts (`scripts/instructions.sh` runs it under callgrind):
-//! `count_estimator N` tracks one ball through 15 frames, then performs N extra estimator
+//! `instructions N` tracks one ball through 15 frames, then performs N extra estimator
 //! updates (f64) on copies of the tracked estimator, and N predictions to the strike plane.
 //! The difference between two runs with different N divided by the difference in N gives
 //! the instructions of one update plus one prediction; `update`/`predict` alone with a
@@ -20,6 +20,18 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let n: u32 = args.next().and_then(|a| a.parse().ok()).unwrap_or(0);
     let what = args.next().unwrap_or_else(|| "both".into());
+    if what == "replay" {
+        // The firmware's replay on the host (f32): n times.
+        let frames = include_bytes!("../crates/firmware/frames.bin");
+        for _ in 0..n {
+            let mut sink = String::new();
+            let cfg = pingpong::core::control::ControllerConfig::<f32>::default();
+            let _ = black_box(pingpong::core::control::replay::replay(
+                cfg, frames, 1000, &mut sink,
+            ));
+        }
+        return;
+    }
     let model = BallModel::<f64>::default();
     let mut est = Estimator::<f64>::new(EstimatorParams::default(), model).expect("valid");
     for k in 0..15 {

@@ -11,6 +11,32 @@ from __future__ import annotations
 
 from pingpong._core import __version__
 from pingpong.ball import simulate_ball
+from pingpong.plan import InfeasibleError, StrikeTrajectory, YangPlan, default_limits, plan_strike, yang_plan
 from pingpong.predict import Predictor
+from pingpong.strike import (
+    RacketState,
+    StrikeEvaluation,
+    StrikePoint,
+    StrikeSelection,
+    StrikeTables,
+    evaluate_strike,
+    fuzzy_decide,
+    outgoing_velocity,
+    racket_for,
+    select_strike,
+)
 
 __all__ = ["Predictor", "__version__", "simulate_ball"]
+__all__ += ["InfeasibleError", "StrikeTrajectory", "YangPlan", "default_limits", "plan_strike", "yang_plan"]
+__all__ += [
+    "RacketState",
+    "StrikeEvaluation",
+    "StrikePoint",
+    "StrikeSelection",
+    "StrikeTables",
+    "evaluate_strike",
+    "fuzzy_decide",
+    "outgoing_velocity",
+    "racket_for",
+    "select_strike",
+]

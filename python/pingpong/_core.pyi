@@ -29,3 +29,85 @@ class Predictor:
     def predict_crossing(
         self, axis: str, value_m: float, direction: str = "rising", after_own_bounce: bool = True
     ) -> dict[str, Any] | None: ...
+
+# --- planning (crates/py/src/plan.rs) ---
+
+class InfeasibleError(ValueError):
+    reason: str | None
+    earliest_t_hit_s: float | None
+
+YANG_PARAM_NAMES: list[str]
+DEFAULT_HOME: list[float]
+DEFAULT_FOLLOW_THROUGH_S: float
+
+def yang_paper_params() -> dict[str, float]: ...
+
+class YangPlan:
+    def as_dict(self) -> dict[str, Any]: ...
+    def info(self) -> dict[str, Any]: ...
+    def sample_time(self, ts: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
+    def sample_length(self, ss: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
+
+def yang_plan(
+    strike_xy: tuple[float, float],
+    t_hit_s: float,
+    ball_velocity: tuple[float, float, float],
+    params: dict[str, float] | None = None,
+) -> YangPlan: ...
+def default_limits() -> list[list[float]]: ...
+
+class StrikeTrajectory:
+    @property
+    def t_hit_s(self) -> float: ...
+    @property
+    def t_stopped_s(self) -> float: ...
+    @property
+    def duration_s(self) -> float: ...
+    def sample(
+        self, t_s: float
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+    def sample_many(
+        self, ts: npt.NDArray[np.float64]
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+    def pieces(self, axis: int) -> npt.NDArray[np.float64]: ...
+
+def plan_strike(
+    current_state: npt.NDArray[np.float64],
+    strike_pose: list[float],
+    strike_velocity: list[float],
+    t_hit_s: float,
+    limits: npt.NDArray[np.float64] | None = None,
+    home: list[float] | None = None,
+    follow_through_s: float = 0.02,
+) -> StrikeTrajectory: ...
+
+# --- strike (crates/py/src/strike.rs) ---
+
+def fuzzy_decide(
+    criteria: npt.NDArray[np.float64], weights: npt.NDArray[np.float64]
+) -> tuple[int, npt.NDArray[np.float64]]: ...
+def outgoing_velocity(
+    hit_point: tuple[float, float, float],
+    land_point: tuple[float, float],
+    land_speed_xy: float,
+    method: str,
+    drag: float,
+    gravity: float,
+    ball_radius: float,
+    net_y: float | None,
+) -> tuple[tuple[float, float, float], float]: ...
+def racket_for(
+    v_in: tuple[float, float, float],
+    v_out: tuple[float, float, float],
+    restitution: float,
+    grip: float,
+    motion: str,
+    check_limits: bool,
+) -> tuple[tuple[float, float, float], tuple[float, float, float], float, float]: ...
+def select_strike(
+    position: tuple[float, float, float],
+    velocity: tuple[float, float, float],
+    spin: tuple[float, float, float],
+    options: dict[str, Any],
+    limits: npt.NDArray[np.float64] | None = None,
+) -> dict[str, Any]: ...

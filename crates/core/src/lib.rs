@@ -19,6 +19,7 @@
 extern crate std;
 
 pub mod ball;
+pub mod control;
 pub mod estimate;
 pub mod math;
 pub mod motion;

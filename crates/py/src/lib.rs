@@ -8,12 +8,19 @@ use pyo3::prelude::*;
 
 mod ball;
 mod errors;
+mod plan;
 mod predict;
+mod strike;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(ball::simulate_ball, m)?)?;
     m.add_class::<predict::PyPredictor>()?;
+    plan::register(m)?;
+    m.add_function(wrap_pyfunction!(strike::fuzzy_decide, m)?)?;
+    m.add_function(wrap_pyfunction!(strike::outgoing_velocity, m)?)?;
+    m.add_function(wrap_pyfunction!(strike::racket_for, m)?)?;
+    m.add_function(wrap_pyfunction!(strike::select_strike, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -13,9 +13,13 @@
 //! - [`opponent`]: a simple opponent returning balls for rallies;
 //! - [`referee`]: legal returns, landing points and why a miss was a miss;
 //! - [`rng`]: the seeded, value-stable random streams;
-//! - [`states`]: loader of DeepMind's real post-hit ball states (JSON).
+//! - [`states`]: loader of DeepMind's real post-hit ball states (JSON);
+//! - [`drive`]: the core's axis drivers on the world (one shared drive configuration);
+//! - [`trial`]: trials (the controller against the world, judged), the reachability
+//!   oracle, records, summaries, rallies; the `pingpong-sim` binary runs them.
 
 pub mod config;
+pub mod drive;
 pub mod gantry;
 pub mod launcher;
 pub mod opponent;
@@ -23,6 +27,7 @@ pub mod paddle;
 pub mod referee;
 pub mod rng;
 pub mod states;
+pub mod trial;
 pub mod truth_ball;
 pub mod vision;
 pub mod world;

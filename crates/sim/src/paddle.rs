@@ -169,7 +169,13 @@ pub fn gap(pose: &Pose, shape: &Cylinder, ball_centre: &Vec3<f64>, ball_radius: 
 
 /// The first contact of a ball moving from `p0` to `p1` between `t0_s` and `t1_s` (times
 /// after the start of the step) with the paddle in `motion`; `None` without contact, or
-/// when the shapes overlap and separate.
+/// when the shapes overlap (or touch) at `t0_s` and separate.
+///
+/// The cast stops at a penetration (`stop_at_penetration = true`) and the separating case
+/// is filtered here: parry's other mode treats every impact within 1e-5 time units of the
+/// start (10 µs here) as an initial penetration and drops it unless the shapes are already
+/// deep into each other, so a contact starting just after a sub-step boundary was missed
+/// and the ball passed through the paddle (≈ 4 % of the hits).
 pub fn find_contact(
     motion: &PaddleMotion,
     shape: &Cylinder,
@@ -207,7 +213,7 @@ pub fn find_contact(
         &ball,
         t0_s as f32,
         t1_s as f32,
-        false,
+        true,
     )
     .ok()
     .flatten()?;
@@ -223,6 +229,11 @@ pub fn find_contact(
         // Degenerate (centre on the disc): use the face normal.
         to_na(pose.rotation * Vector::Y)
     };
+    // Overlapping or touching at the start: a contact only while the ball approaches the
+    // surface (e.g. not the ball leaving the face after a hit).
+    if t <= t0_s + 1e-9 && (v - motion.velocity_at(t, &point)).dot(&normal) >= 0.0 {
+        return None;
+    }
     Some(Contact {
         t_s: t,
         normal,
@@ -301,5 +312,29 @@ mod tests {
         let q1 = Vec3::new(0.2, 0.02, 0.0);
         assert!(find_contact(&m, &shape, 0.02, &q0, &q1, 0.0, 1e-3).is_none());
         assert!((gap(&pose, &shape, &q0, 0.02) - (0.125f64.hypot(0.025) - 0.02)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn toi_finds_a_contact_right_after_the_start() {
+        // The touch 0.4 µs after the start of the interval (parry's directional mode drops
+        // impacts within 1e-5 of the start).
+        let pose = Pose::IDENTITY;
+        let m = PaddleMotion::between(&pose, &pose, 1e-3);
+        let shape = Cylinder::new(0.005, 0.075);
+        let p0 = Vec3::new(0.03, 0.025 + 2e-6, 0.0);
+        let p1 = Vec3::new(0.03, 0.020 + 2e-6, 0.0);
+        let c = find_contact(&m, &shape, 0.02, &p0, &p1, 0.0, 1e-3).expect("contact");
+        assert!(c.t_s < 2e-6, "{}", c.t_s);
+        assert_eq!(c.face, Face::Front);
+        // Touching at the start and leaving: no contact.
+        let q0 = Vec3::new(0.03, 0.025 - 1e-7, 0.0);
+        let q1 = Vec3::new(0.03, 0.030, 0.0);
+        assert!(find_contact(&m, &shape, 0.02, &q0, &q1, 0.0, 1e-3).is_none());
+        // Overlapping at the start and approaching (a contact the previous interval missed
+        // by rounding): a contact at the start.
+        let r0 = Vec3::new(0.03, 0.025 - 1e-5, 0.0);
+        let r1 = Vec3::new(0.03, 0.020, 0.0);
+        let c = find_contact(&m, &shape, 0.02, &r0, &r1, 0.0, 1e-3).expect("contact");
+        assert!(c.t_s < 1e-9, "{}", c.t_s);
     }
 }

@@ -6,16 +6,26 @@
 //!   exact solver shooting through the real flight with a net check;
 //! - [`racket`]: the paddle impact map (mirror law with restitution and a grip term), its
 //!   inverse and the wrist angles S, P;
+//! - [`candidates`]: the predicted post-bounce path as candidate strike points (Su, 4.2, 6.2);
+//! - [`strategy`]: the strike-point strategies (fixed height, virtual plane, Su's two-stage
+//!   fuzzy decision, eqs 8-10, 17-21) behind one entry point [`select_strike`];
 //! - [`error`]: the error type [`StrikeError`].
 //!
 //! Everything is `no_std`, allocation-free, bounded and generic over [`crate::math::Real`].
 //! See `docs/strike.md` for the methods, our readings and the measured numbers.
 
+pub mod candidates;
 pub mod error;
 pub mod fuzzy;
 pub mod outgoing;
 pub mod racket;
+pub mod strategy;
 
+pub use candidates::{
+    BounceFound, BounceSearch, Candidate, CandidateList, CandidateOptions, Candidates,
+    MAX_CANDIDATES, PathEnd, PathPoint, RobotBounce, post_bounce_candidates, robot_to_table,
+    table_to_robot,
+};
 pub use error::StrikeError;
 pub use fuzzy::{fuzzy_decide, fuzzy_decide_fixed};
 pub use outgoing::{
@@ -25,4 +35,11 @@ pub use outgoing::{
 pub use racket::{
     MPI_RACKET_RESTITUTION, PaddleLimits, PaddleMotion, PaddleState, RacketParams, racket_for,
     racket_hit,
+};
+pub use strategy::{
+    CandidateRow, CandidateTable, DEFAULT_STRIKE_HEIGHT_M, EnergyReading, FuzzyParams,
+    LandingTarget, MAX_STAGE2, OptimalRegion, OutgoingMethod, ReachCheck, RegionPenalty,
+    RegionScore, Robot, Rows, SelectParams, Stage2Row, Stage2Table, Strategy, StrategyKind, Strike,
+    StrikeChoice, StrikeEvaluation, StrikeSource, StrikeTables, energy_criteria, evaluate_strike,
+    min_time_from_rest, region_penalty, select_strike, stage2_weights,
 };

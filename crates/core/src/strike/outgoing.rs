@@ -903,10 +903,14 @@ pub struct ExactOptions<T: Real> {
     /// Return the last iterate with [`SolveStatus::OutOfIterations`] instead of
     /// [`StrikeError::NotConverged`] when the cap is hit.
     pub accept_unconverged: bool,
+    /// Newton's start; `None` (default): the paper's solution (its reduced form). A close
+    /// guess (e.g. extrapolated from the solutions at neighbouring hit points) saves flights.
+    pub initial_velocity: Option<Vec3<T>>,
 }
 
 impl<T: Real> Default for ExactOptions<T> {
-    /// Default flight, 30 iterations, 0.1 mm and 1e-4 relative, 20 m/s outgoing at most.
+    /// Default flight, 30 iterations, 0.1 mm and 1e-4 relative, 20 m/s outgoing at most,
+    /// started from the paper's solution.
     fn default() -> Self {
         Self {
             flight: FlightOptions::default(),
@@ -915,6 +919,7 @@ impl<T: Real> Default for ExactOptions<T> {
             speed_tol_rel: lit(1e-4),
             max_speed_mps: lit(20.0),
             accept_unconverged: false,
+            initial_velocity: None,
         }
     }
 }
@@ -970,8 +975,18 @@ impl<T: Real> ExactOptions<T> {
         self
     }
 
+    /// Sets Newton's start (`None`: the paper's solution).
+    #[must_use]
+    pub fn with_initial_velocity(mut self, v0: Option<Vec3<T>>) -> Self {
+        self.initial_velocity = v0;
+        self
+    }
+
     fn validate(&self) -> Result<(), StrikeError> {
         self.flight.validate()?;
+        if let Some(v) = &self.initial_velocity {
+            check_finite3(v, "initial velocity is NaN or infinite")?;
+        }
         let positive = |x: T, name| {
             check_finite(x, name)?;
             if x > T::zero() {
@@ -1013,7 +1028,8 @@ pub struct ExactShot<T: Real> {
 /// and the landing time moves with v0 (`∂t_L/∂v0 = −e_zᵀ(∂p/∂v0)/v_z`), so
 /// `∂p_L/∂v0 = ∂p/∂v0 − v_L e_zᵀ(∂p/∂v0)/v_z` and `∂v_L/∂v0 = ∂v/∂v0 − a_L e_zᵀ(∂p/∂v0)/v_z`.
 /// Steps are damped by backtracking on `|Δx|² + |Δy|² + (t_f Δv)²` and capped at 5 m/s.
-/// The start is the paper's solution (its reduced form), which lands within a few cm.
+/// The start is the paper's solution (its reduced form), which lands within a few cm, or
+/// `opts.initial_velocity` when given.
 ///
 /// After convergence: the outgoing speed must be within `max_speed_mps`, and with a net the
 /// ball must cross its plane at least `ball radius + margin` above its top.
@@ -1043,16 +1059,19 @@ pub fn outgoing_velocity_exact<T: Real>(
     let p0 = req.hit_point_m;
     let speed = req.land_speed_xy_mps;
     let delta = req.land_point(physics.ball_radius_m) - p0;
-    let v0 = match paper_reduced(&delta, speed, physics.drag_per_m, physics.gravity_m_s2) {
-        Some((_, b)) => b,
-        None => {
-            let t = delta.xy().norm() / speed;
-            Vec3::new(
-                delta.x / t,
-                delta.y / t,
-                (delta.z + physics.gravity_m_s2 * t * t * lit::<T>(0.5)) / t,
-            )
-        }
+    let v0 = match opts.initial_velocity {
+        Some(v) => v,
+        None => match paper_reduced(&delta, speed, physics.drag_per_m, physics.gravity_m_s2) {
+            Some((_, b)) => b,
+            None => {
+                let t = delta.xy().norm() / speed;
+                Vec3::new(
+                    delta.x / t,
+                    delta.y / t,
+                    (delta.z + physics.gravity_m_s2 * t * t * lit::<T>(0.5)) / t,
+                )
+            }
+        },
     };
     let speed_error = StrikeError::Infeasible("required outgoing speed exceeds max_speed_mps");
     let eval = |v0: Vec3<T>| -> Result<Iterate<T>, StrikeError> {
@@ -1690,5 +1709,30 @@ mod tests {
         assert!(pct(&miss, 0.0) > 0.01 && pct(&miss, 0.5) > 0.05 && pct(&miss, 1.0) < 1.0);
         // Slower returns fly longer and miss more.
         assert!(pct(&bins[0], 0.5) > pct(&bins[2], 0.5));
+    }
+
+    #[test]
+    fn a_warm_start_saves_iterations() {
+        // Started from its own answer the solver only checks it; a neighbour's answer (hit
+        // point 3 cm away) takes at most as many iterations as the paper's start; a NaN start
+        // is refused.
+        let phys = ShotPhysics::<f64>::from_ball(&crate::ball::BallParams::default());
+        let req = ShotRequest::new(Vec3::new(0.1, -1.1, 0.25), Vec2::new(0.0, 0.9), 5.0);
+        let cold = outgoing_velocity_exact(&req, &phys, ExactOptions::default()).expect("cold");
+        let same = ExactOptions::default().with_initial_velocity(Some(cold.velocity));
+        let again = outgoing_velocity_exact(&req, &phys, same).expect("warm");
+        assert_eq!(again.iterations, 0);
+        assert_eq!(again.velocity, cold.velocity);
+        let near = ShotRequest::new(Vec3::new(0.1, -1.13, 0.26), Vec2::new(0.0, 0.9), 5.0);
+        let c2 = outgoing_velocity_exact(&near, &phys, ExactOptions::default()).expect("cold");
+        let w2 = outgoing_velocity_exact(&near, &phys, same).expect("warm");
+        assert!(w2.iterations <= c2.iterations);
+        assert!((w2.velocity - c2.velocity).norm() < 1e-3);
+        let nan =
+            ExactOptions::default().with_initial_velocity(Some(Vec3::new(f64::NAN, 0.0, 0.0)));
+        assert!(matches!(
+            outgoing_velocity_exact(&req, &phys, nan),
+            Err(StrikeError::InvalidInput(_))
+        ));
     }
 }

@@ -1,0 +1,436 @@
+//! The controller's state machine.
+
+use super::config::ControllerConfig;
+use super::refine::refine_strike;
+use crate::ball::BallState;
+use crate::estimate::{Estimator, Observation};
+use crate::math::{Real, Vec3, lit};
+use crate::motion::AxisState;
+use crate::plan::{AXES, PlanError, StrikeInput, StrikeTrajectory, plan_stop, plan_strike};
+use crate::strike::{BounceSearch, Strategy, StrategyKind, StrikeError, select_strike};
+
+/// Frames of the estimator's window.
+pub const WINDOW: usize = 16;
+
+/// Where the hitting cycle is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// At home, no ball (or no usable track yet).
+    Waiting,
+    /// A usable track, no strike planned yet (none reachable so far).
+    Tracking,
+    /// A strike is planned; the axes move toward it.
+    Approach,
+    /// After the hit: the paddle holds its velocity, then brakes.
+    FollowThrough,
+    /// Going home (after a strike, an abandon, or lost frames).
+    Return,
+    /// Emergency stop: every axis braked at full deceleration and held (latched until
+    /// [`Controller::reset`]).
+    EStop,
+}
+
+/// Why a ball was given up.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AbandonReason {
+    /// No strategy point was reachable in time within the limits (the paper's case 3).
+    Unreachable,
+    /// The track was lost (no frame for `give_up_us`).
+    LostFrames,
+    /// The ball left without a strike (passed the robot or went back).
+    BallGone,
+}
+
+/// Something that happened in this tick.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ControlEvent {
+    /// The estimator produced a usable track.
+    Tracking,
+    /// A new plan was issued (the first for this ball, or a re-plan).
+    Planned,
+    /// The strike time was reached.
+    Hit,
+    /// The ball was given up; the axes go home.
+    Abandoned(AbandonReason),
+    /// The axes are home at rest.
+    Home,
+    /// The e-stop was taken.
+    EStop,
+    /// A frame was refused (non-finite, out of order); the controller carried on.
+    FrameRefused,
+}
+
+/// The strike being executed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StrikeInfo<T: Real> {
+    /// Planned time of the hit, µs (the clock of `tick`).
+    pub t_hit_us: u64,
+    /// Strike pose `[X, Y, Z, S, P]` (frame M).
+    pub pose: [T; AXES],
+    /// Paddle velocity at the hit (frame M = frame T for velocities), m/s.
+    pub paddle_velocity: Vec3<T>,
+    /// The predicted incoming ball at the strike point (frame T).
+    pub ball: BallState<T>,
+    /// The desired outgoing velocity (frame T), m/s.
+    pub outgoing_velocity: Vec3<T>,
+    /// The strategy that chose it.
+    pub strategy: StrategyKind,
+}
+
+/// The output of one tick.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Commands<T: Real> {
+    /// The phase after this tick.
+    pub phase: Phase,
+    /// Where every axis should be now: position, velocity, acceleration `[X, Y, Z, S, P]`
+    /// (a sample of the active plan, within the axis limits).
+    pub reference: [AxisState<T>; AXES],
+    /// Increments whenever a new plan is issued: axis drivers reload
+    /// [`Controller::plan`] when it changes.
+    pub plan_id: u32,
+    /// The strike being executed, if any.
+    pub strike: Option<StrikeInfo<T>>,
+    /// What happened in this tick.
+    pub event: Option<ControlEvent>,
+}
+
+/// The hitting cycle (see the module docs). Generic over the scalar; `f32` on the MCU.
+#[derive(Clone, Debug)]
+pub struct Controller<T: Real> {
+    cfg: ControllerConfig<T>,
+    est: Estimator<T, WINDOW>,
+    phase: Phase,
+    plan: StrikeTrajectory<T>,
+    plan_t0_us: u64,
+    plan_id: u32,
+    has_plan: bool,
+    hold: [T; AXES],
+    strike: Option<StrikeInfo<T>>,
+    last_frame_us: Option<u64>,
+    jump_frames: u8,
+    fail_frames: u8,
+}
+
+impl<T: Real> Controller<T> {
+    /// A controller at rest at home.
+    pub fn new(cfg: ControllerConfig<T>) -> Result<Self, StrikeError> {
+        cfg.validate()?;
+        let est = Estimator::new(cfg.estimator, cfg.model)
+            .map_err(|_| StrikeError::InvalidInput("estimator"))?;
+        Ok(Self {
+            cfg,
+            est,
+            phase: Phase::Waiting,
+            plan: StrikeTrajectory::default(),
+            plan_t0_us: 0,
+            plan_id: 0,
+            has_plan: false,
+            hold: cfg.home,
+            strike: None,
+            last_frame_us: None,
+            jump_frames: 0,
+            fail_frames: 0,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &ControllerConfig<T> {
+        &self.cfg
+    }
+
+    /// The current phase.
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    /// The active plan (meaningful while [`Commands::plan_id`] is not 0) and the tick time
+    /// (µs) its time 0 corresponds to.
+    pub fn plan(&self) -> (&StrikeTrajectory<T>, u64) {
+        (&self.plan, self.plan_t0_us)
+    }
+
+    /// The estimator.
+    pub fn estimator(&self) -> &Estimator<T, WINDOW> {
+        &self.est
+    }
+
+    /// Switches the strike strategy (takes effect at the next selection).
+    pub fn set_strategy(&mut self, strategy: Strategy<T>) {
+        self.cfg.strategy = strategy;
+    }
+
+    /// Releases a latched e-stop and forgets the ball; the axes must be at rest at the
+    /// reference the e-stop left them (they are: it brakes to rest and holds).
+    pub fn reset(&mut self, now_us: u64) {
+        let rest = self.reference(now_us).map(|s| s.pos);
+        self.hold = rest;
+        self.has_plan = false;
+        self.phase = Phase::Waiting;
+        self.strike = None;
+        self.est.reset();
+        self.last_frame_us = None;
+        self.jump_frames = 0;
+        self.fail_frames = 0;
+    }
+
+    /// Where every axis should be at `now_us`.
+    pub fn reference(&self, now_us: u64) -> [AxisState<T>; AXES] {
+        if self.has_plan {
+            self.plan.at_time(self.plan_time(now_us))
+        } else {
+            self.hold.map(|pos| AxisState {
+                pos,
+                vel: T::zero(),
+                acc: T::zero(),
+            })
+        }
+    }
+
+    fn plan_time(&self, now_us: u64) -> T {
+        // The difference is small (a plan lasts seconds), so f32 keeps µs resolution.
+        lit::<T>(now_us.saturating_sub(self.plan_t0_us) as f64 * 1e-6)
+    }
+
+    fn commands(&self, now_us: u64, event: Option<ControlEvent>) -> Commands<T> {
+        Commands {
+            phase: self.phase,
+            reference: self.reference(now_us),
+            plan_id: self.plan_id,
+            strike: self.strike,
+            event,
+        }
+    }
+
+    fn issue(&mut self, plan: StrikeTrajectory<T>, now_us: u64) {
+        self.plan = plan;
+        self.plan_t0_us = now_us;
+        self.has_plan = true;
+        self.plan_id = self.plan_id.wrapping_add(1).max(1);
+    }
+
+    /// Brakes and goes home (or only brakes, for the e-stop). The planner refuses only a
+    /// state that cannot stop within the travel, which a planned reference never is; if it
+    /// still did, the last plan keeps running (it stays within the limits by construction).
+    fn stop(&mut self, now_us: u64, go_home: bool) {
+        let current = self.reference(now_us);
+        let home = go_home.then_some(self.cfg.home);
+        if let Ok(p) = plan_stop(&current, home, &self.cfg.limits) {
+            self.issue(p, now_us);
+        }
+        self.strike = None;
+    }
+
+    /// One controller step at time `now_us` with the newest stereo frame, if one arrived
+    /// since the last tick, and the e-stop input.
+    pub fn tick(&mut self, now_us: u64, frame: Option<Observation<T>>, estop: bool) -> Commands<T> {
+        if estop && self.phase != Phase::EStop {
+            self.stop(now_us, false);
+            self.phase = Phase::EStop;
+            return self.commands(now_us, Some(ControlEvent::EStop));
+        }
+        if self.phase == Phase::EStop {
+            return self.commands(now_us, None);
+        }
+        let mut event = None;
+        let mut fresh = false;
+        if let Some(obs) = frame {
+            match self.est.update(obs) {
+                Ok(_) => {
+                    self.last_frame_us = Some(obs.t_us);
+                    fresh = true;
+                }
+                Err(_) => event = Some(ControlEvent::FrameRefused),
+            }
+        }
+        let t = self.plan_time(now_us);
+        let ev = match self.phase {
+            Phase::Waiting | Phase::Tracking | Phase::Approach => self.before_hit(now_us, t, fresh),
+            Phase::FollowThrough => {
+                if t >= self.plan.t_stopped_s() {
+                    self.phase = Phase::Return;
+                }
+                None
+            }
+            Phase::Return => self.returning(now_us, t),
+            Phase::EStop => None,
+        };
+        self.commands(now_us, ev.or(event))
+    }
+
+    fn returning(&mut self, now_us: u64, t: T) -> Option<ControlEvent> {
+        if self.has_plan && t < self.plan.duration_s() {
+            return None;
+        }
+        self.hold = self.reference(now_us).map(|s| s.pos);
+        self.has_plan = false;
+        self.phase = Phase::Waiting;
+        self.strike = None;
+        self.est.reset();
+        self.last_frame_us = None;
+        Some(ControlEvent::Home)
+    }
+
+    fn lost_for_us(&self, now_us: u64) -> Option<u64> {
+        self.last_frame_us.map(|t| now_us.saturating_sub(t))
+    }
+
+    fn abandon(&mut self, now_us: u64, why: AbandonReason) -> Option<ControlEvent> {
+        self.est.reset();
+        self.last_frame_us = None;
+        self.fail_frames = 0;
+        self.jump_frames = 0;
+        if self.phase == Phase::Approach {
+            self.stop(now_us, true);
+            self.phase = Phase::Return;
+        } else {
+            self.phase = Phase::Waiting;
+        }
+        Some(ControlEvent::Abandoned(why))
+    }
+
+    fn before_hit(&mut self, now_us: u64, t: T, fresh: bool) -> Option<ControlEvent> {
+        // The strike time reached: follow through on the committed plan.
+        if self.phase == Phase::Approach && t >= self.plan.t_hit_s() {
+            self.phase = Phase::FollowThrough;
+            return Some(ControlEvent::Hit);
+        }
+        // Lost frames: coast on the plan, then give up.
+        let lost = self.lost_for_us(now_us).unwrap_or(0);
+        if self.phase != Phase::Waiting && lost >= self.cfg.give_up_us {
+            return self.abandon(now_us, AbandonReason::LostFrames);
+        }
+        if !fresh || lost >= self.cfg.coast_us {
+            return None;
+        }
+        let quality = self.est.quality();
+        if !quality.usable() {
+            return None;
+        }
+        let mut event = None;
+        if self.phase == Phase::Waiting {
+            self.phase = Phase::Tracking;
+            event = Some(ControlEvent::Tracking);
+        }
+        // Committed: no more re-planning close to the hit.
+        if self.phase == Phase::Approach && self.plan.t_hit_s() - t < self.cfg.commit_s {
+            return event;
+        }
+        let Ok(now) = self.est.predict(now_us) else {
+            return event;
+        };
+        let ball = now.state;
+        // A ball moving away from the robot (returned, or never coming) is gone.
+        if ball.vel.y >= T::zero() {
+            return self.abandon(now_us, AbandonReason::BallGone).or(event);
+        }
+        let mut select = self.cfg.select;
+        select.candidates.bounce = if self.est.own_half_bounce_seen() {
+            BounceSearch::Behind
+        } else {
+            BounceSearch::Ahead
+        };
+        let robot = crate::strike::Robot {
+            limits: self.cfg.limits,
+            current: self.reference(now_us),
+            home: self.cfg.home,
+        };
+        let choice = select_strike(
+            &self.cfg.strategy,
+            &ball,
+            T::zero(),
+            &self.cfg.model,
+            &robot,
+            &self.cfg.target,
+            &select,
+        );
+        let planned = choice.and_then(|c| {
+            let s = c.strike;
+            let refined = refine_strike(&self.cfg, &s)?;
+            let (pose, v) = (refined.pose, refined.paddle.velocity);
+            let input = StrikeInput::new(
+                robot.current,
+                pose,
+                [v.x, v.y, v.z, T::zero(), T::zero()],
+                s.time_left_s,
+            )
+            .with_home(self.cfg.home)
+            .with_follow_through_s(self.cfg.follow_through_s);
+            plan_strike(&input, &self.cfg.limits)
+                .map(|p| (p, s, c.kind, refined))
+                .map_err(plan_to_strike_error)
+        });
+        match planned {
+            Ok((plan, s, kind, refined)) => {
+                self.fail_frames = 0;
+                let t_hit_us = now_us.saturating_add(micros(s.time_left_s));
+                // Hysteresis: a refinement (close in time) replaces the strike at once; a
+                // jump must persist for `reselect_frames` frames.
+                if let Some(cur) = self.strike {
+                    let jump = lit::<T>(t_hit_us.abs_diff(cur.t_hit_us) as f64 * 1e-6);
+                    if jump > self.cfg.hysteresis_s {
+                        self.jump_frames = self.jump_frames.saturating_add(1);
+                        if self.jump_frames < self.cfg.reselect_frames {
+                            return event;
+                        }
+                    }
+                }
+                self.jump_frames = 0;
+                self.issue(plan, now_us);
+                self.strike = Some(StrikeInfo {
+                    t_hit_us,
+                    pose: refined.pose,
+                    paddle_velocity: refined.paddle.velocity,
+                    ball: s.ball,
+                    outgoing_velocity: refined.outgoing_velocity,
+                    strategy: kind,
+                });
+                self.phase = Phase::Approach;
+                Some(ControlEvent::Planned)
+            }
+            Err(_) => {
+                self.fail_frames = self.fail_frames.saturating_add(1);
+                if self.ball_passed(&ball) {
+                    return self.abandon(now_us, AbandonReason::BallGone).or(event);
+                }
+                // With a strike planned, keep it: the plan was feasible when it was made and
+                // stays within the limits; a selection failing late in the approach (the
+                // strategies' reach bound assumes a start from rest) does not drop it.
+                // Without one, keep trying while the ball comes; give up after
+                // `abandon_frames` failures once the ball is over the robot's half.
+                if self.phase == Phase::Tracking
+                    && self.fail_frames >= self.cfg.abandon_frames
+                    && self.est.own_half_bounce_seen()
+                {
+                    return self.abandon(now_us, AbandonReason::Unreachable).or(event);
+                }
+                event
+            }
+        }
+    }
+
+    /// `true` once the ball is past the robot's end of the table (frame T).
+    fn ball_passed(&self, ball: &BallState<T>) -> bool {
+        ball.pos.y < -self.cfg.model.table.half_length_m - lit::<T>(0.3)
+    }
+}
+
+fn plan_to_strike_error(e: PlanError) -> StrikeError {
+    match e {
+        PlanError::TimeInfeasible { reason, .. } => StrikeError::Infeasible(reason),
+        _ => StrikeError::Infeasible("the strike planner refused the strike"),
+    }
+}
+
+/// Seconds to whole microseconds (non-negative, saturating; `as` saturates too).
+fn micros<T: Real>(s: T) -> u64 {
+    let us = crate::math::to_f64(s) * 1e6 + 0.5;
+    if us.is_finite() && us > 0.0 {
+        us as u64
+    } else {
+        0
+    }
+}
+
+#[cfg(test)]
+#[path = "controller_tests.rs"]
+mod tests;

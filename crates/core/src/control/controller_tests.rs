@@ -1,0 +1,282 @@
+//! Closed-loop tests of the controller on the core's own ball model with ideal axes.
+
+use super::*;
+use crate::ball::{BallModel, Rollout, RolloutOptions};
+use crate::control::ControllerConfig;
+use std::vec::Vec;
+
+/// A seeded xorshift for frame noise.
+struct Rng(u64);
+impl Rng {
+    fn next_f64(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn gauss(&mut self) -> f64 {
+        let (u, v) = (self.next_f64().max(1e-300), self.next_f64());
+        (-2.0 * u.ln()).sqrt() * (2.0 * core::f64::consts::PI * v).cos()
+    }
+}
+
+/// The truth path at 1 ms from a state (frame T).
+fn truth(p: [f64; 3], v: [f64; 3], w: [f64; 3]) -> Vec<BallState<f64>> {
+    let s = BallState::new(Vec3::from(p), Vec3::from(v), Vec3::from(w));
+    let model = BallModel::<f64>::default();
+    let opts = RolloutOptions::default().with_max_steps(1500);
+    Rollout::new(s, 0.0, &model, opts)
+        .expect("valid")
+        .map(|x| x.state)
+        .collect()
+}
+
+/// Where the ball's centre is at the contact for a paddle at `rf` (frame M → T): the
+/// paddle centre plus `offset` along its normal `(−sin S cos P, cos S cos P, sin P)`.
+fn contact_point(rf: &[AxisState<f64>; 5], offset: f64) -> Vec3<f64> {
+    let (s, p) = (rf[3].pos, rf[4].pos);
+    let n = Vec3::new(-s.sin() * p.cos(), s.cos() * p.cos(), p.sin());
+    Vec3::new(rf[0].pos, rf[1].pos - 1.37, rf[2].pos) + n * offset
+}
+
+struct Run {
+    cmds: Vec<Commands<f64>>,
+}
+
+/// Runs the controller at 1 kHz for the truth path; frames at 100 Hz with σ noise; frames
+/// stop after `frames_until_ms`; e-stop from `estop_at_ms`.
+fn run(
+    cfg: ControllerConfig<f64>,
+    tr: &[BallState<f64>],
+    sigma_m: f64,
+    frames_until_ms: usize,
+    estop_at_ms: usize,
+    total_ms: usize,
+) -> Run {
+    let mut c = Controller::new(cfg).expect("valid config");
+    let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+    let t0_us = 5_000_000u64;
+    let mut cmds = Vec::new();
+    for k in 0..total_ms {
+        let now = t0_us + k as u64 * 1000;
+        let frame = (k % 10 == 0 && k < frames_until_ms && k < tr.len()).then(|| {
+            let p = tr[k].pos;
+            let n = Vec3::new(rng.gauss(), rng.gauss(), rng.gauss()) * sigma_m;
+            Observation::new(now, p + n).expect("finite")
+        });
+        cmds.push(c.tick(now, frame, k >= estop_at_ms));
+    }
+    Run { cmds }
+}
+
+fn within_limits(cfg: &ControllerConfig<f64>, cmds: &[Commands<f64>]) {
+    for (k, c) in cmds.iter().enumerate() {
+        for (s, lim) in c.reference.iter().zip(cfg.limits.axes.iter()) {
+            let tol = 1e-9;
+            assert!(
+                s.pos >= lim.min - tol && s.pos <= lim.max + tol,
+                "tick {k}: pos {s:?}"
+            );
+            assert!(s.vel.abs() <= lim.vel_max + tol, "tick {k}: vel {s:?}");
+            assert!(s.acc.abs() <= lim.acc_max + tol, "tick {k}: acc {s:?}");
+        }
+    }
+}
+
+fn incoming() -> Vec<BallState<f64>> {
+    truth([0.1, 1.2, 0.40], [-0.3, -5.0, 0.8], [-20.0, 0.0, 5.0])
+}
+
+#[test]
+fn strikes_an_incoming_ball_and_returns_home() {
+    let cfg = ControllerConfig::<f64> {
+        strategy: Strategy::fixed_height(),
+        ..Default::default()
+    };
+    let tr = incoming();
+    let r = run(cfg, &tr, 0.002, usize::MAX, usize::MAX, 2500);
+    within_limits(&cfg, &r.cmds);
+    let hit = r
+        .cmds
+        .iter()
+        .position(|c| c.event == Some(ControlEvent::Hit))
+        .expect("a hit");
+    let strike = r.cmds[hit].strike.expect("strike info");
+    // At the hit, the ball's centre is where the paddle (reference, frame M) holds it: the
+    // paddle centre plus the contact offset along the normal (frame T → M).
+    let ball = tr[hit].pos;
+    let paddle = contact_point(&r.cmds[hit].reference, cfg.paddle_offset_m);
+    let miss = (ball - paddle).norm();
+    assert!(miss < 0.02, "paddle {paddle:?} vs ball {ball:?}: {miss} m");
+    assert_eq!(strike.strategy, StrategyKind::FixedHeight);
+    assert!(
+        (strike.pose[2] - 0.22).abs() < 0.01,
+        "fixed-height plane at 0.22 m: {:?}",
+        strike.pose
+    );
+    // Phases in order, and home at the end.
+    let phases: Vec<Phase> = r.cmds.iter().map(|c| c.phase).collect();
+    let first = |p: Phase| phases.iter().position(|&q| q == p).expect("phase seen");
+    let planned = r
+        .cmds
+        .iter()
+        .position(|c| c.event == Some(ControlEvent::Planned));
+    assert_eq!(planned, Some(first(Phase::Approach)));
+    assert!(first(Phase::Approach) < first(Phase::FollowThrough));
+    assert!(first(Phase::FollowThrough) < first(Phase::Return));
+    assert!(r.cmds.iter().any(|c| c.event == Some(ControlEvent::Home)));
+    let last = r.cmds.last().expect("ticks");
+    assert_eq!(last.phase, Phase::Waiting);
+    for (s, h) in last.reference.iter().zip(cfg.home.iter()) {
+        assert!((s.pos - h).abs() < 1e-9 && s.vel == 0.0);
+    }
+    // It re-planned as the prediction sharpened.
+    assert!(
+        r.cmds[hit].plan_id > 1,
+        "plans issued: {}",
+        r.cmds[hit].plan_id
+    );
+}
+
+#[test]
+fn fuzzy_strategy_strikes_too() {
+    let cfg = ControllerConfig::<f64>::default();
+    let tr = incoming();
+    let r = run(cfg, &tr, 0.002, usize::MAX, usize::MAX, 1500);
+    within_limits(&cfg, &r.cmds);
+    let hit = r
+        .cmds
+        .iter()
+        .position(|c| c.event == Some(ControlEvent::Hit))
+        .expect("a hit");
+    let ball = tr[hit].pos;
+    let rf = r.cmds[hit].reference;
+    let paddle = contact_point(&rf, cfg.paddle_offset_m);
+    assert!(
+        (ball - paddle).norm() < 0.02,
+        "miss {}",
+        (ball - paddle).norm()
+    );
+    assert_eq!(
+        r.cmds[hit].strike.map(|s| s.strategy),
+        Some(StrategyKind::Fuzzy)
+    );
+}
+
+#[test]
+fn same_frames_give_the_same_commands() {
+    let cfg = ControllerConfig::<f64>::default();
+    let tr = incoming();
+    let a = run(cfg, &tr, 0.002, usize::MAX, usize::MAX, 1200);
+    let b = run(cfg, &tr, 0.002, usize::MAX, usize::MAX, 1200);
+    assert_eq!(a.cmds, b.cmds);
+}
+
+#[test]
+fn lost_frames_give_up_and_go_home() {
+    let cfg = ControllerConfig::<f64>::default();
+    let tr = incoming();
+    // Frames stop 150 ms in: tracking, maybe planned, then nothing.
+    let r = run(cfg, &tr, 0.002, 150, usize::MAX, 2500);
+    within_limits(&cfg, &r.cmds);
+    assert!(
+        r.cmds
+            .iter()
+            .any(|c| c.event == Some(ControlEvent::Abandoned(AbandonReason::LostFrames)))
+    );
+    assert!(!r.cmds.iter().any(|c| c.event == Some(ControlEvent::Hit)));
+    let last = r.cmds.last().expect("ticks");
+    assert_eq!(last.phase, Phase::Waiting);
+    for (s, h) in last.reference.iter().zip(cfg.home.iter()) {
+        assert!((s.pos - h).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn estop_brakes_within_limits_and_holds() {
+    let cfg = ControllerConfig::<f64>::default();
+    let tr = incoming();
+    // E-stop in the middle of the approach.
+    let r = run(cfg, &tr, 0.002, usize::MAX, 380, 1200);
+    within_limits(&cfg, &r.cmds);
+    assert!(r.cmds[380].event == Some(ControlEvent::EStop));
+    let last = r.cmds.last().expect("ticks");
+    assert_eq!(last.phase, Phase::EStop);
+    assert!(last.reference.iter().all(|s| s.vel.abs() < 1e-9));
+    // Braking never speeds an axis up.
+    for w in r.cmds[380..].windows(2) {
+        for (a, b) in w[0].reference.iter().zip(w[1].reference.iter()) {
+            assert!(b.vel.abs() <= a.vel.abs() + 1e-12);
+        }
+    }
+}
+
+#[test]
+fn unreachable_ball_is_never_planned() {
+    let cfg = ControllerConfig::<f64>::default();
+    // A ball far to the side: bounces at x ≈ 0.7 and leaves the travel box sideways.
+    let tr = truth([0.6, 1.2, 0.35], [1.5, -5.0, 0.8], [0.0; 3]);
+    let r = run(cfg, &tr, 0.002, usize::MAX, usize::MAX, 1500);
+    within_limits(&cfg, &r.cmds);
+    assert!(!r.cmds.iter().any(|c| c.event == Some(ControlEvent::Hit)));
+    assert!(r.cmds.iter().all(|c| c.phase != Phase::FollowThrough));
+}
+
+#[test]
+fn garbage_frames_are_refused_and_config_is_validated() {
+    let cfg = ControllerConfig::<f64>::default();
+    let mut c = Controller::new(cfg).expect("valid");
+    let ok = Observation::new(1_000, Vec3::new(0.0, 1.0, 0.3)).expect("finite");
+    let _ = c.tick(1_000, Some(ok), false);
+    // Out of order.
+    let old = Observation {
+        t_us: 10,
+        pos: Vec3::new(0.0, 1.0, 0.3),
+    };
+    assert_eq!(
+        c.tick(2_000, Some(old), false).event,
+        Some(ControlEvent::FrameRefused)
+    );
+    let mut bad = cfg;
+    bad.home[2] = 5.0;
+    assert!(Controller::new(bad).is_err());
+    let mut bad = cfg;
+    bad.coast_us = bad.give_up_us + 1;
+    assert!(Controller::new(bad).is_err());
+}
+
+#[test]
+fn f32_controller_strikes() {
+    let cfg = ControllerConfig::<f32> {
+        strategy: Strategy::fixed_height(),
+        ..Default::default()
+    };
+    let tr = incoming();
+    let mut c = Controller::new(cfg).expect("valid");
+    let mut hit = None;
+    for k in 0..1500usize {
+        let now = 1_000_000 + k as u64 * 1000;
+        let frame = (k % 10 == 0 && k < tr.len()).then(|| {
+            let p = tr[k].pos;
+            Observation::new(now, Vec3::new(p.x as f32, p.y as f32, p.z as f32)).expect("finite")
+        });
+        let cmd = c.tick(now, frame, false);
+        if cmd.event == Some(ControlEvent::Hit) {
+            hit = Some((k, cmd));
+        }
+    }
+    let (k, cmd) = hit.expect("a hit in f32");
+    let ball = tr[k].pos;
+    let rf = cmd.reference;
+    let rf64 = rf.map(|a| AxisState {
+        pos: f64::from(a.pos),
+        vel: f64::from(a.vel),
+        acc: f64::from(a.acc),
+    });
+    let paddle = contact_point(&rf64, f64::from(cfg.paddle_offset_m));
+    assert!(
+        (ball - paddle).norm() < 0.02,
+        "f32 miss {}",
+        (ball - paddle).norm()
+    );
+}

@@ -1,0 +1,428 @@
+//! `pingpong-sim`: trials and rallies of the robot's controller in the closed-loop world
+//! (`docs/simulator.md`, "Trials").
+//!
+//! ```text
+//! pingpong-sim trials --states FILE [--limit N] [--strategy fuzzy|fixed-height|virtual-plane[,…]]
+//!                     [--seed S] [--noise-mm σ] [--drop P] [--outliers P] [--threads N] --json OUT
+//! pingpong-sim trials --launcher --limit N … --json OUT
+//! pingpong-sim rally --seed S --max-strokes N [--strategy …] [--json OUT]
+//! ```
+//!
+//! `trials` writes the summary of the first strategy to OUT (JSON), the summaries of any
+//! further strategies under its `"others"` key, and every trial's record as one JSON line to
+//! OUT with its extension replaced by `.trials.jsonl`. Every argument is validated; an
+//! invalid one exits with a message and a non-zero code.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use pingpong_core::control::ControllerConfig;
+use pingpong_core::strike::{DEFAULT_STRIKE_HEIGHT_M, Strategy};
+use pingpong_sim::SimConfig;
+use pingpong_sim::states::load_states;
+use pingpong_sim::trial::{
+    Incoming, TrialError, TrialRecord, TrialSetup, run_rally, run_trials, summarise,
+};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "pingpong-sim",
+    version,
+    about = "Trials and rallies of the pingpong robot in the closed-loop simulator"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Runs one trial per incoming ball and writes a summary and the per-trial records.
+    Trials(TrialsArgs),
+    /// A rally: robot against the world's opponent, from a launched ball.
+    Rally(RallyArgs),
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum StrategyArg {
+    /// Su's two-stage fuzzy decision.
+    Fuzzy,
+    /// The first rising crossing of a fixed height after the bounce.
+    FixedHeight,
+    /// The crossing of a vertical plane Y_M = const after the bounce.
+    VirtualPlane,
+}
+
+#[derive(Args, Debug, Clone)]
+struct WorldArgs {
+    /// Camera noise σ per axis, mm (default: the world's 2 mm).
+    #[arg(long = "noise-mm", value_name = "σ", allow_negative_numbers = true, value_parser = parse_noise_mm)]
+    noise_mm: Option<f64>,
+    /// Probability that a camera frame is dropped, in [0, 1] (default 0.01).
+    #[arg(long, value_name = "P", allow_negative_numbers = true, value_parser = parse_probability)]
+    drop: Option<f64>,
+    /// Probability that a delivered frame is an outlier, in [0, 1] (default 0.005).
+    #[arg(long, value_name = "P", allow_negative_numbers = true, value_parser = parse_probability)]
+    outliers: Option<f64>,
+    /// Height of the fixed-height plane, m (frame M).
+    #[arg(long = "height-m", value_name = "Z", default_value_t = DEFAULT_STRIKE_HEIGHT_M, allow_negative_numbers = true, value_parser = parse_height)]
+    height_m: f64,
+    /// Y of the virtual plane, m (frame M).
+    #[arg(long = "plane-y-m", value_name = "Y", default_value_t = 0.2, allow_negative_numbers = true, value_parser = parse_plane_y)]
+    plane_y_m: f64,
+}
+
+#[derive(Args, Debug)]
+#[command(group(clap::ArgGroup::new("source").required(true).args(["states", "launcher"])))]
+struct TrialsArgs {
+    /// Real ball states (DeepMind's JSON format), one trial per state.
+    #[arg(long, value_name = "FILE")]
+    states: Option<PathBuf>,
+    /// Balls from the world's parametric launcher instead (needs --limit).
+    #[arg(long, requires = "limit")]
+    launcher: bool,
+    /// Run at most N trials (the first N states).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    limit: Option<u64>,
+    /// Strike strategy; several (comma-separated or repeated) run the same trials each.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "fuzzy")]
+    strategy: Vec<StrategyArg>,
+    /// Seed of the run (each trial's world is seeded from it and the trial's index).
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 0,
+        allow_negative_numbers = true
+    )]
+    seed: u64,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=256))]
+    threads: Option<u64>,
+    /// Where to write the JSON summary; the records go to the same path with the
+    /// extension `.trials.jsonl`.
+    #[arg(long, value_name = "OUT")]
+    json: PathBuf,
+    #[command(flatten)]
+    world: WorldArgs,
+}
+
+#[derive(Args, Debug)]
+struct RallyArgs {
+    /// Seed of the rally's world.
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 0,
+        allow_negative_numbers = true
+    )]
+    seed: u64,
+    /// Stop after N robot strokes.
+    #[arg(long = "max-strokes", value_name = "N", value_parser = clap::value_parser!(u32).range(1..=10_000))]
+    max_strokes: u32,
+    /// Strike strategy.
+    #[arg(long, value_enum, default_value = "fuzzy")]
+    strategy: StrategyArg,
+    /// Also write the rally's record as JSON.
+    #[arg(long, value_name = "OUT")]
+    json: Option<PathBuf>,
+    #[command(flatten)]
+    world: WorldArgs,
+}
+
+fn parse_f64(s: &str) -> Result<f64, String> {
+    let x: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{s}' is not a number"))?;
+    if !x.is_finite() {
+        return Err(format!("'{s}' is not a finite number"));
+    }
+    Ok(x)
+}
+
+fn parse_noise_mm(s: &str) -> Result<f64, String> {
+    let x = parse_f64(s)?;
+    if !(0.0..=500.0).contains(&x) {
+        return Err(format!("the noise σ must be in [0, 500] mm, got {x}"));
+    }
+    Ok(x)
+}
+
+fn parse_probability(s: &str) -> Result<f64, String> {
+    let x = parse_f64(s)?;
+    if !(0.0..=1.0).contains(&x) {
+        return Err(format!("a probability must be in [0, 1], got {x}"));
+    }
+    Ok(x)
+}
+
+fn parse_height(s: &str) -> Result<f64, String> {
+    let x = parse_f64(s)?;
+    if !(0.05..=1.0).contains(&x) {
+        return Err(format!("the strike height must be in [0.05, 1] m, got {x}"));
+    }
+    Ok(x)
+}
+
+fn parse_plane_y(s: &str) -> Result<f64, String> {
+    let x = parse_f64(s)?;
+    if !(-1.0..=3.0).contains(&x) {
+        return Err(format!("the plane's Y must be in [-1, 3] m, got {x}"));
+    }
+    Ok(x)
+}
+
+/// An error of a run, printed as `error: …`.
+#[derive(Debug)]
+enum CliError {
+    States(PathBuf, pingpong_sim::states::LoadError),
+    Output(PathBuf, std::io::Error),
+    Trial(TrialError),
+    Threads(String),
+    AllFailed(String),
+}
+
+impl std::fmt::Display for CliError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CliError::States(p, e) => write!(f, "{}: {e}", p.display()),
+            CliError::Output(p, e) => write!(f, "cannot write {}: {e}", p.display()),
+            CliError::Trial(e) => write!(f, "{e}"),
+            CliError::Threads(e) => write!(f, "thread pool: {e}"),
+            CliError::AllFailed(e) => write!(f, "every trial failed; the first: {e}"),
+        }
+    }
+}
+
+impl From<TrialError> for CliError {
+    fn from(e: TrialError) -> Self {
+        CliError::Trial(e)
+    }
+}
+
+fn strategy(s: StrategyArg, w: &WorldArgs) -> Strategy<f64> {
+    match s {
+        StrategyArg::Fuzzy => Strategy::default(),
+        StrategyArg::FixedHeight => Strategy::FixedHeight { z_m: w.height_m },
+        StrategyArg::VirtualPlane => Strategy::VirtualPlane { y_m: w.plane_y_m },
+    }
+}
+
+fn world_config(w: &WorldArgs) -> SimConfig {
+    let mut sim = SimConfig::default();
+    if let Some(mm) = w.noise_mm {
+        sim.vision.noise_sigma_m = [mm * 1e-3; 3];
+    }
+    if let Some(p) = w.drop {
+        sim.vision.drop_probability = p;
+    }
+    if let Some(p) = w.outliers {
+        sim.vision.outlier_probability = p;
+    }
+    sim
+}
+
+fn records_path(out: &Path) -> PathBuf {
+    out.with_extension("trials.jsonl")
+}
+
+fn create(path: &Path) -> Result<BufWriter<File>, CliError> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| CliError::Output(path.to_path_buf(), e))?;
+    }
+    File::create(path)
+        .map(BufWriter::new)
+        .map_err(|e| CliError::Output(path.to_path_buf(), e))
+}
+
+fn write_json(
+    path: &Path,
+    w: &mut BufWriter<File>,
+    v: &impl serde::Serialize,
+) -> Result<(), CliError> {
+    let io = |e: std::io::Error| CliError::Output(path.to_path_buf(), e);
+    serde_json::to_writer_pretty(&mut *w, v).map_err(|e| io(e.into()))?;
+    writeln!(w).map_err(io)?;
+    w.flush().map_err(io)
+}
+
+fn trials(a: &TrialsArgs) -> Result<(), CliError> {
+    let incoming: Vec<Incoming> = match &a.states {
+        Some(p) => {
+            let states = load_states(p).map_err(|e| CliError::States(p.clone(), e))?;
+            let n = a
+                .limit
+                .map_or(states.len(), |l| states.len().min(l as usize));
+            states.into_iter().take(n).map(Incoming::Real).collect()
+        }
+        None => vec![Incoming::Launcher; a.limit.unwrap_or(1) as usize],
+    };
+    // Open both outputs before the run: a bad path fails at once.
+    let rec_path = records_path(&a.json);
+    let mut out = create(&a.json)?;
+    let mut rec_out = create(&rec_path)?;
+    let base = TrialSetup::new(world_config(&a.world), ControllerConfig::default())?;
+    let pool = {
+        let mut b = rayon::ThreadPoolBuilder::new();
+        if let Some(t) = a.threads {
+            b = b.num_threads(t as usize);
+        }
+        b.build().map_err(|e| CliError::Threads(e.to_string()))?
+    };
+    let threads = pool.current_num_threads();
+    let mut strategies = a.strategy.clone();
+    strategies.dedup();
+    let total = (incoming.len() * strategies.len()) as u64;
+    let bar = ProgressBar::new(total);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{prefix:>13} [{bar:40}] {pos}/{len} trials  {elapsed_precise} (eta {eta})",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    let mut summaries = Vec::new();
+    let mut first_error = None;
+    let mut ok_trials = 0usize;
+    for (k, s) in strategies.iter().enumerate() {
+        let setup = base.clone().with_strategy(strategy(*s, &a.world));
+        let name = setup.controller.strategy.kind().name();
+        bar.set_prefix(name);
+        let offset = (k * incoming.len()) as u64;
+        let t0 = Instant::now();
+        let results = pool.install(|| {
+            run_trials(&setup, a.seed, &incoming, &|n| {
+                bar.set_position(offset + n as u64)
+            })
+        });
+        let wall = t0.elapsed().as_secs_f64();
+        let mut records: Vec<TrialRecord> = Vec::with_capacity(results.len());
+        let mut errors = 0usize;
+        for (i, r) in results.into_iter().enumerate() {
+            match r {
+                Ok(r) => records.push(r),
+                Err(e) => {
+                    errors += 1;
+                    bar.suspend(|| eprintln!("warning: {name} trial {i}: {e}"));
+                    first_error.get_or_insert_with(|| e.to_string());
+                }
+            }
+        }
+        ok_trials += records.len();
+        for r in &records {
+            let io = |e: std::io::Error| CliError::Output(rec_path.clone(), e);
+            serde_json::to_writer(&mut rec_out, r).map_err(|e| io(e.into()))?;
+            writeln!(rec_out).map_err(io)?;
+        }
+        summaries.push(summarise(name, a.seed, &records, errors, wall, threads));
+    }
+    bar.finish_and_clear();
+    rec_out
+        .flush()
+        .map_err(|e| CliError::Output(rec_path.clone(), e))?;
+    if ok_trials == 0 {
+        return Err(CliError::AllFailed(first_error.unwrap_or_default()));
+    }
+    let mut iter = summaries.into_iter();
+    let Some(first) = iter.next() else {
+        return Err(CliError::AllFailed("no strategy".into()));
+    };
+    let others: Vec<_> = iter.collect();
+    for s in std::iter::once(&first).chain(others.iter()) {
+        eprintln!(
+            "{:>13}: {} trials; legal returns: {} of {} reachable ({:.1} %), {} in all ({:.1} %); \
+             median landing error {}, median strike error {}; {} limit violations; \
+             {:.1} s wall, {:.0}x real time ({:.0}x per core)",
+            s.strategy,
+            s.trials,
+            s.returned_reachable,
+            s.reachable,
+            100.0 * s.return_rate_reachable,
+            s.returned,
+            100.0 * s.return_rate,
+            fmt_m(s.median_landing_error_m),
+            fmt_m(s.median_strike_error_m),
+            s.limit_violations,
+            s.wall_time_s,
+            s.realtime_factor,
+            s.realtime_factor_per_core,
+        );
+    }
+    let mut v =
+        serde_json::to_value(&first).map_err(|e| CliError::Output(a.json.clone(), e.into()))?;
+    if let Some(m) = v.as_object_mut() {
+        m.insert(
+            "records".into(),
+            serde_json::Value::String(rec_path.display().to_string()),
+        );
+        m.insert(
+            "others".into(),
+            serde_json::to_value(&others)
+                .map_err(|e| CliError::Output(a.json.clone(), e.into()))?,
+        );
+    }
+    write_json(&a.json, &mut out, &v)?;
+    eprintln!("wrote {} and {}", a.json.display(), rec_path.display());
+    Ok(())
+}
+
+fn fmt_m(x: Option<f64>) -> String {
+    x.map_or("-".into(), |x| format!("{:.1} mm", x * 1e3))
+}
+
+fn rally(a: &RallyArgs) -> Result<(), CliError> {
+    let mut out = match &a.json {
+        Some(p) => Some((p.clone(), create(p)?)),
+        None => None,
+    };
+    let setup = TrialSetup::new(world_config(&a.world), ControllerConfig::default())?
+        .with_strategy(strategy(a.strategy, &a.world));
+    let r = run_rally(&setup, a.seed, a.max_strokes)?;
+    for (s, reachable) in r.strokes.iter().zip(&r.strokes_reachable) {
+        let land = s.landing.map_or(String::new(), |l| {
+            format!(" landed {:.2} m from the target", l.distance_to_target_m)
+        });
+        let reach = if *reachable {
+            "reachable"
+        } else {
+            "unreachable"
+        };
+        println!("stroke {} ({reach}): {}{land}", s.index, s.verdict.label());
+    }
+    println!(
+        "rally (seed {}, {}): {} legal returns, {} opponent returns, ended: {}; {} limit violations; {:.1} s simulated in {:.2} s",
+        r.seed,
+        r.strategy,
+        r.legal_returns,
+        r.opponent_hits,
+        r.end,
+        r.limit_violations,
+        r.sim_time_s,
+        r.wall_time_s
+    );
+    if let Some((p, w)) = out.as_mut() {
+        write_json(p, w, &r)?;
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let r = match &cli.command {
+        Command::Trials(a) => trials(a),
+        Command::Rally(a) => rally(a),
+    };
+    match r {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

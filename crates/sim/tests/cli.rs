@@ -1,0 +1,207 @@
+//! The `pingpong-sim` binary: argument validation (typed errors, clear messages, non-zero
+//! exit, never a panic) and a small run of each command.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_pingpong-sim"))
+}
+
+fn states() -> String {
+    concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/deepmind/rallies-1000.json"
+    )
+    .to_string()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("pingpong-sim-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir.join(name)
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("the binary runs")
+}
+
+/// Fails with a non-zero code, no panic, and a message containing `needle`.
+fn refused(args: &[&str], needle: &str) {
+    let out = run(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{args:?} succeeded");
+    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    assert!(
+        err.contains(needle),
+        "{args:?}: expected {needle:?} in the message, got: {err}"
+    );
+}
+
+#[test]
+fn invalid_arguments_are_refused_with_a_message() {
+    let out = tmp("out.json");
+    let out = out.to_str().expect("utf-8 path");
+    let s = states();
+    refused(
+        &[
+            "trials",
+            "--states",
+            "/nonexistent/states.json",
+            "--json",
+            out,
+        ],
+        "cannot read the states",
+    );
+    let bad = tmp("bad.json");
+    std::fs::write(&bad, "{ not json").expect("write");
+    let bad = bad.to_str().expect("utf-8 path");
+    refused(
+        &["trials", "--states", bad, "--json", out],
+        "not a ball-state file",
+    );
+    let empty = tmp("empty.json");
+    std::fs::write(&empty, "[]").expect("write");
+    refused(
+        &[
+            "trials",
+            "--states",
+            empty.to_str().expect("utf-8"),
+            "--json",
+            out,
+        ],
+        "no state",
+    );
+    refused(
+        &["trials", "--states", &s, "--limit", "0", "--json", out],
+        "--limit",
+    );
+    refused(
+        &["trials", "--states", &s, "--noise-mm", "-1", "--json", out],
+        "noise",
+    );
+    refused(
+        &["trials", "--states", &s, "--noise-mm", "nan", "--json", out],
+        "finite",
+    );
+    refused(
+        &["trials", "--states", &s, "--drop", "1.5", "--json", out],
+        "probability must be in [0, 1]",
+    );
+    refused(
+        &[
+            "trials",
+            "--states",
+            &s,
+            "--outliers",
+            "-0.1",
+            "--json",
+            out,
+        ],
+        "probability must be in [0, 1]",
+    );
+    refused(
+        &[
+            "trials",
+            "--states",
+            &s,
+            "--strategy",
+            "random",
+            "--json",
+            out,
+        ],
+        "invalid value 'random'",
+    );
+    refused(&["trials", "--states", &s], "--json");
+    refused(&["trials", "--json", out], "--states");
+    refused(
+        &[
+            "trials",
+            "--states",
+            &s,
+            "--json",
+            "/proc/forbidden/out.json",
+        ],
+        "cannot write",
+    );
+    refused(
+        &["rally", "--seed", "1", "--max-strokes", "0"],
+        "--max-strokes",
+    );
+    refused(&["rally", "--seed", "-3", "--max-strokes", "2"], "--seed");
+    refused(&["fly"], "unrecognized subcommand");
+}
+
+#[test]
+fn trials_write_a_summary_and_records() {
+    let out = tmp("summary.json");
+    let o = run(&[
+        "trials",
+        "--states",
+        &states(),
+        "--limit",
+        "3",
+        "--strategy",
+        "fuzzy,fixed-height",
+        "--seed",
+        "4",
+        "--noise-mm",
+        "1.5",
+        "--drop",
+        "0.02",
+        "--outliers",
+        "0",
+        "--threads",
+        "2",
+        "--json",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&out).expect("summary written");
+    let v: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+    for key in [
+        "trials",
+        "reachable",
+        "returned",
+        "return_rate",
+        "return_rate_reachable",
+        "median_landing_error_m",
+        "median_strike_error_m",
+        "misses",
+        "limit_violations",
+        "wall_time_s",
+        "realtime_factor",
+    ] {
+        assert!(v.get(key).is_some(), "summary lacks {key}");
+    }
+    assert_eq!(v["trials"], 3);
+    assert_eq!(v["strategy"], "fuzzy");
+    assert_eq!(v["others"][0]["strategy"], "fixed-height");
+    let records = std::fs::read_to_string(out.with_extension("trials.jsonl")).expect("records");
+    let lines: Vec<serde_json::Value> = records
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("a JSON record per line"))
+        .collect();
+    assert_eq!(lines.len(), 6);
+    assert!(lines.iter().all(|r| r["limit_violations"] == 0));
+}
+
+#[test]
+fn rally_runs() {
+    let out = tmp("rally.json");
+    let o = run(&[
+        "rally",
+        "--seed",
+        "6",
+        "--max-strokes",
+        "2",
+        "--json",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("legal returns"), "{stdout}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).expect("written")).expect("JSON");
+    assert_eq!(v["limit_violations"], 0);
+}
