@@ -1078,10 +1078,9 @@ mod tests {
         assert_eq!(r.command_mismatches, 0);
         assert!(r.controller.home_at_end);
         assert!(r.stroke.is_some(), "{r:?}");
-        if r.reachable {
-            assert!(r.legal, "{:?} {:?}", r.verdict, r.controller);
-            let s = r.strike.expect("a strike");
-            assert!(s.error_m.expect("a hit") < 0.03, "{s:?}");
-        }
+        assert!(r.reachable, "{:?}", r.oracle);
+        assert!(r.legal, "{:?} {:?}", r.verdict, r.controller);
+        let s = r.strike.expect("a strike");
+        assert!(s.error_m.expect("a hit") < 0.03, "{s:?}");
     }
 }
