@@ -27,7 +27,9 @@ impl Write for HostOut {
 fn main() -> ! {
     let Ok(stdout) = hio::hstdout() else {
         debug::exit(debug::EXIT_FAILURE);
-        loop {}
+        loop {
+            cortex_m::asm::wfi();
+        }
     };
     let mut out = HostOut(stdout);
     match replay(ControllerConfig::<f32>::default(), FRAMES, 1000, &mut out) {
@@ -41,7 +43,9 @@ fn main() -> ! {
         }
         Err(_) => debug::exit(debug::EXIT_FAILURE),
     }
-    loop {}
+    loop {
+        cortex_m::asm::wfi();
+    }
 }
 
 /// Reached only if the core panicked (it has no panicking paths by design; the release
@@ -49,5 +53,7 @@ fn main() -> ! {
 #[panic_handler]
 fn panic(_: &core::panic::PanicInfo) -> ! {
     debug::exit(debug::EXIT_FAILURE);
-    loop {}
+    loop {
+        cortex_m::asm::wfi();
+    }
 }
