@@ -9,6 +9,7 @@ y along the 2.74 m length, z up); robot frame M = T shifted by (0, -1.37, 0). SI
 
 from __future__ import annotations
 
+from pingpong import sim
 from pingpong._core import __version__
 from pingpong.ball import simulate_ball
 from pingpong.plan import InfeasibleError, StrikeTrajectory, YangPlan, default_limits, plan_strike, yang_plan
@@ -26,7 +27,7 @@ from pingpong.strike import (
     select_strike,
 )
 
-__all__ = ["Predictor", "__version__", "simulate_ball"]
+__all__ = ["Predictor", "__version__", "sim", "simulate_ball"]
 __all__ += ["InfeasibleError", "StrikeTrajectory", "YangPlan", "default_limits", "plan_strike", "yang_plan"]
 __all__ += [
     "RacketState",

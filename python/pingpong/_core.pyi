@@ -111,3 +111,17 @@ def select_strike(
     options: dict[str, Any],
     limits: npt.NDArray[np.float64] | None = None,
 ) -> dict[str, Any]: ...
+
+# --- simulator trials (crates/py/src/sim.rs) ---
+
+def run_trials(
+    states: npt.NDArray[np.float64],
+    strategy: str = "fuzzy",
+    seed: int = 0,
+    noise_mm: float = 2.0,
+    drop: float = 0.01,
+    outliers: float = 0.005,
+    height_m: float = 0.22,
+    plane_y_m: float = 0.2,
+    threads: int | None = None,
+) -> dict[str, Any]: ...

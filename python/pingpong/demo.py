@@ -1,10 +1,16 @@
-"""The main job: track real incoming balls from noisy simulated stereo frames and predict
-where they cross the strike plane; print a summary and write plots under ``out/``.
+"""The main job: a simulated match against real incoming balls, then the predictor alone.
 
-For every real state (DeepMind's data, frame T) the truth is the core's own ball model
-(``simulate_ball``); the camera sees it at 100 Hz with sigma = 2 mm noise, 10 % dropped
-frames and 1 % outliers of 0.3 m. The predictor is fed until 300, 150 and 50 ms before the
-ball rises through z = 0.25 m after its bounce on the robot's half, and predicts that crossing.
+Part 1 (closed loop): for every real rally state (DeepMind's data, frame T) and each strike
+strategy (fuzzy, fixed-height, virtual-plane), the robot's own controller and drivers play the
+ball in the simulated world (``pingpong.sim.run_trials``: rapier gantry, drawn ball physics,
+a 2 mm camera with dropped frames and outliers, the referee). Prints a summary table and
+writes ``return_rates.png`` and ``landing_points.png``.
+
+Part 2 (prediction): the truth is the core's own ball model (``simulate_ball``); the camera
+sees it at 100 Hz with sigma = 2 mm noise, 10 % dropped frames and 1 % outliers of 0.3 m. The
+predictor is fed until 300, 150 and 50 ms before the ball rises through z = 0.25 m after its
+bounce on the robot's half, and predicts that crossing. Writes ``prediction_side_view.png``
+and ``prediction_errors.png``.
 """
 
 from __future__ import annotations
@@ -18,9 +24,14 @@ from pingpong import plot
 from pingpong.ball import simulate_ball
 from pingpong.data import default_states_path, load_states
 from pingpong.predict import Predictor
+from pingpong.sim import STRATEGIES, TrialResults, run_trials, wilson_interval
 
 STRIKE_Z_M = 0.25
 HORIZONS_S = (0.30, 0.15, 0.05)
+#: The controller's landing target, m, frame T.
+TARGET_XY = (0.0, 0.8)
+#: States used by the prediction part (the second, smaller part).
+PREDICTION_STATES = 100
 
 
 def _crossing(tr: np.ndarray) -> tuple[float, np.ndarray] | None:
@@ -47,10 +58,9 @@ def _frames(tr: np.ndarray, rng: np.random.Generator) -> np.ndarray:
     return rows[keep]
 
 
-def run(states_path: Path | None, limit: int, seed: int, out_dir: Path) -> int:
-    path = states_path or default_states_path()
-    ids, states = load_states(path)
-    states = states[:limit]
+def prediction_part(path: Path, states: np.ndarray, seed: int, out_dir: Path) -> list[Path]:
+    """Part 2: the predictor alone on noisy frames of the model's truth."""
+    print(f"\n== Part 2: the predictor alone, {len(states)} real rally states ==")
     rng = np.random.default_rng(seed)
     t0 = time.perf_counter()
     errors: dict[float, list[tuple[float, float]]] = {h: [] for h in HORIZONS_S}
@@ -76,9 +86,8 @@ def run(states_path: Path | None, limit: int, seed: int, out_dir: Path) -> int:
             if h == 0.15 and len(examples) < 8:
                 examples.append((tr, frames, c.t_s, c.position))
         if (k + 1) % 50 == 0:
-            print(f"  {k + 1}/{len(states)} balls", flush=True)
+            print(f"  prediction: {k + 1}/{len(states)} balls", flush=True)
     dt = time.perf_counter() - t0
-    print(f"\npingpong demo: {len(states)} real rally states from {path}")
     print(f"{n_cross} rise through z = {STRIKE_Z_M} m after their bounce on the robot's half")
     print("frames: 100 Hz, sigma 2 mm, 10 % dropped, 1 % outliers of 0.3 m\n")
     print(f"{'ahead':>8} | {'pos median':>10} {'pos p95':>8} | {'time median':>11} {'time p95':>8} | misses")
@@ -90,9 +99,78 @@ def run(states_path: Path | None, limit: int, seed: int, out_dir: Path) -> int:
         pm, pp = np.median(e[:, 0]) * 1e3, np.percentile(e[:, 0], 95) * 1e3
         tm, tp = np.median(e[:, 1]) * 1e3, np.percentile(e[:, 1], 95) * 1e3
         print(f"{h * 1e3:6.0f}ms | {pm:8.2f}mm {pp:6.1f}mm | {tm:9.2f}ms {tp:6.2f}ms | {misses[h]}")
-    print(f"\n{dt:.1f} s")
+    print(f"({dt:.1f} s)")
+    return plot.prediction_figures(examples, {h: np.array(v) for h, v in errors.items()}, out_dir)
+
+
+def _mm(x: float | None) -> str:
+    return "-" if x is None else f"{x * 1e3:.1f} mm"
+
+
+def _top_misses(misses: dict[str, int], k: int = 3) -> str:
+    top = sorted(misses.items(), key=lambda kv: (-kv[1], kv[0]))[:k]
+    return ", ".join(f"{name} {n}" for name, n in top) or "-"
+
+
+def match_part(path: Path, states: np.ndarray, seed: int, out_dir: Path) -> list[Path]:
+    """Part 1: the closed-loop trials per strategy, the summary table and its figures."""
+    print(f"== Part 1: simulated match, {len(states)} real rally states from {path}, seed {seed} ==")
+    results: list[TrialResults] = []
+    for name in STRATEGIES:
+        print(f"  {name}: {len(states)} trials ...", end="", flush=True)
+        r = run_trials(states, name, seed)
+        s = r.summary
+        print(f" {s['wall_time_s']:.1f} s ({s['threads']} threads, {s['realtime_factor']:.0f}x real time)", flush=True)
+        results.append(r)
+    print()
+    head = (
+        f"{'strategy':>13} | {'trials':>6} {'reachable':>9} {'legal':>5} | "
+        f"{'return rate of reachable [95 % CI]':>34} | {'landing err':>11} {'strike err':>10} | "
+        f"{'top misses':<48} | {'wall':>6}"
+    )
+    print(head)
+    print("-" * len(head))
+    for r in results:
+        s = r.summary
+        lo, hi = wilson_interval(s["returned_reachable"], s["reachable"])
+        rate = f"{100 * s['return_rate_reachable']:5.1f} % [{100 * lo:4.1f}, {100 * hi:5.1f}]"
+        print(
+            f"{s['strategy']:>13} | {s['trials']:>6} {s['reachable']:>9} {s['returned']:>5} | {rate:>34} | "
+            f"{_mm(s['median_landing_error_m']):>11} {_mm(s['median_strike_error_m']):>10} | "
+            f"{_top_misses(s['misses']):<48} | {s['wall_time_s']:5.1f}s"
+        )
+    violations = sum(int(r.summary["limit_violations"]) for r in results)
+    errors = sum(int(r.summary["errors"]) for r in results)
+    print(
+        "\nlegal = legal returns of all trials; reachable = the oracle found a feasible strike; "
+        "landing err = median distance of the legal returns' landing to the target "
+        f"{TARGET_XY} m; strike err = median |actual - predicted| ball centre at the hit. "
+        f"Limit violations: {violations}; failed trials: {errors}."
+    )
+    rows = [dict(r.summary) for r in results]
+    written = [plot.return_rate_figure(rows, out_dir / "return_rates.png")]
+    written.append(
+        plot.landing_points_figure(
+            {r.strategy: r.landing_xy for r in results},
+            TARGET_XY,
+            out_dir / "landing_points.png",
+            {r.strategy: r.summary["median_landing_error_m"] for r in results},
+        )
+    )
+    return written
+
+
+def run(states_path: Path | None, limit: int, seed: int, out_dir: Path) -> int:
+    """``python -m pingpong demo``: both parts; returns the exit code."""
+    path = states_path or default_states_path()
+    _ids, states = load_states(path)
+    states = states[:limit]
+    t0 = time.perf_counter()
     out_dir.mkdir(parents=True, exist_ok=True)
-    written = plot.prediction_figures(examples, {h: np.array(v) for h, v in errors.items()}, out_dir)
+    written = match_part(path, states, seed, out_dir)
+    written += prediction_part(path, states[:PREDICTION_STATES], seed, out_dir)
+    print()
     for w in written:
         print(f"wrote {w}")
+    print(f"demo: {time.perf_counter() - t0:.1f} s")
     return 0

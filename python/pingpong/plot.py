@@ -70,3 +70,121 @@ def prediction_figures(
     plt.close(fig)
     paths.append(p)
     return paths
+
+
+TABLE_HALF_WIDTH_M = 0.7625
+#: Colours of the strategies in every figure.
+STRATEGY_COLOURS = {"fuzzy": "C0", "fixed-height": "C1", "virtual-plane": "C2"}
+
+
+def _table_top_view(ax: Any) -> None:
+    """Table outline (frame T, top view), centre line and net."""
+    w, h = TABLE_HALF_WIDTH_M, TABLE_HALF_LENGTH_M
+    ax.fill([-w, w, w, -w], [-h, -h, h, h], color="#2e7d4f", alpha=0.18, zorder=0)
+    ax.plot([-w, w, w, -w, -w], [-h, -h, h, h, -h], color="#1b5e20", lw=2, zorder=1)
+    ax.plot([0, 0], [-h, h], color="#1b5e20", lw=0.6, ls=":", zorder=1)
+    ax.plot([-w - 0.15, w + 0.15], [0, 0], color="0.3", lw=3, zorder=1, label="net")
+    ax.set_aspect("equal")
+    ax.set_xlim(-w - 0.25, w + 0.25)
+    ax.set_ylim(-h - 0.15, h + 0.15)
+    ax.set_xlabel("x (m), table frame T")
+
+
+def return_rate_figure(rows: list[dict[str, Any]], path: Path) -> Path:
+    """Bars of legal-return rates per strategy with 95 % Wilson intervals.
+
+    ``rows``: per strategy ``{"strategy", "returned_reachable", "reachable", "returned",
+    "trials"}``; two bars each: of the reachable balls and of all trials.
+    """
+    from pingpong.sim import wilson_interval
+
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    x = np.arange(len(rows))
+    width = 0.38
+    for k, (key_n, key_d, label, hatch) in enumerate(
+        (("returned_reachable", "reachable", "of reachable balls", ""), ("returned", "trials", "of all trials", "//"))
+    ):
+        rates, lo, hi = [], [], []
+        for r in rows:
+            n, d = int(r[key_n]), int(r[key_d])
+            p = n / d if d else 0.0
+            a, b = wilson_interval(n, d)
+            rates.append(100 * p)
+            lo.append(100 * (p - a))
+            hi.append(100 * (b - p))
+        colours = [STRATEGY_COLOURS.get(r["strategy"], "C7") for r in rows]
+        bars = ax.bar(
+            x + (k - 0.5) * width,
+            rates,
+            width,
+            yerr=[lo, hi],
+            capsize=5,
+            color=colours,
+            alpha=1.0 if k == 0 else 0.45,
+            hatch=hatch,
+            edgecolor="black",
+            label=label,
+        )
+        for bar, v in zip(bars, rates):
+            ax.text(bar.get_x() + bar.get_width() / 2, 2, f"{v:.0f} %", ha="center", va="bottom", fontsize=9)
+    ax.set_xticks(x, [f"{r['strategy']}\n(n = {r['trials']}, {r['reachable']} reachable)" for r in rows])
+    ax.set_ylabel("legal returns (%)")
+    ax.set_ylim(0, 105)
+    ax.set_title("Simulated returns of real incoming balls, 95 % Wilson intervals")
+    ax.legend(loc="upper right", fontsize=9)
+    ax.grid(axis="y", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def landing_points_figure(
+    landings: dict[str, np.ndarray], target_xy: tuple[float, float], path: Path, errors_m: dict[str, float | None] | None = None
+) -> Path:
+    """Top view of the table with the legal returns' landing points per strategy and the target.
+
+    ``landings``: strategy -> (k, 2) landing points, m, frame T (NaN rows are skipped);
+    ``errors_m``: strategy -> median landing error, m (drawn as a circle round the target).
+    """
+    plt = _pyplot()
+    n = max(len(landings), 1)
+    fig, axes = plt.subplots(
+        2, n, figsize=(3.6 * n, 9.0), squeeze=False, gridspec_kw={"height_ratios": [2.0, 1.0]}
+    )
+    zoom = 0.3
+    for k, (name, xy) in enumerate(landings.items()):
+        ax, az = axes[0][k], axes[1][k]
+        _table_top_view(ax)
+        pts = xy[np.all(np.isfinite(xy), axis=1)] if len(xy) else np.zeros((0, 2))
+        c = STRATEGY_COLOURS.get(name, "C7")
+        med = (errors_m or {}).get(name)
+        for a, size in ((ax, 7), (az, 12)):
+            a.scatter(pts[:, 0], pts[:, 1], s=size, color=c, alpha=0.6, edgecolors="none", zorder=2, label=f"landing ({len(pts)})")
+            a.plot(*target_xy, marker="+", ms=14, mew=2, color="red", zorder=4, ls="none", label="target")
+            if med is not None:
+                a.add_patch(
+                    plt.Circle(target_xy, med, fill=False, color="red", ls="--", lw=1.2, zorder=3, label=f"median error {med * 1e3:.0f} mm")
+                )
+        ax.add_patch(
+            plt.Rectangle((target_xy[0] - zoom, target_xy[1] - zoom), 2 * zoom, 2 * zoom, fill=False, color="0.2", lw=0.8, ls="-.", zorder=3)
+        )
+        ax.text(0, -TABLE_HALF_LENGTH_M + 0.08, "robot's half", ha="center", fontsize=8, color="0.3")
+        ax.text(0, TABLE_HALF_LENGTH_M - 0.15, "opponent's half", ha="center", fontsize=8, color="0.3")
+        ax.set_title(name)
+        ax.legend(loc="upper center", fontsize=7, framealpha=0.9, bbox_to_anchor=(0.5, 0.46))
+        az.set_xlim(target_xy[0] - zoom, target_xy[0] + zoom)
+        az.set_ylim(target_xy[1] - zoom, target_xy[1] + zoom)
+        az.set_aspect("equal")
+        az.set_facecolor("#e3efe7")
+        az.grid(alpha=0.4)
+        az.set_xlabel("x (m), frame T")
+        az.set_title(f"{name}: around the target", fontsize=9)
+    axes[0][0].set_ylabel("y (m), table frame T (robot at -y)")
+    axes[1][0].set_ylabel("y (m), frame T")
+    fig.suptitle("Where the legal returns landed (top view)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

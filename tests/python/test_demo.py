@@ -40,7 +40,10 @@ def test_demo_writes_plots(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, caps
     assert main(["demo", "--limit", "12", "--out", str(tmp_path)]) == 0
     text = capsys.readouterr().out
     assert "150ms" in text and "pos median" in text
-    for name in ("prediction_side_view.png", "prediction_errors.png"):
+    assert "return rate of reachable" in text
+    for strategy in ("fuzzy", "fixed-height", "virtual-plane"):
+        assert f"{strategy} |" in text
+    for name in ("return_rates.png", "landing_points.png", "prediction_side_view.png", "prediction_errors.png"):
         png = tmp_path / name
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
@@ -51,3 +54,5 @@ def test_demo_rejects_bad_arguments() -> None:
     assert e.value.code == 2
     with pytest.raises(SystemExit):
         main(["demo", "--limit", "abc"])
+    with pytest.raises(SystemExit):
+        main(["demo", "--seed", "-1"])

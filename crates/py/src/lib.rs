@@ -10,6 +10,7 @@ mod ball;
 mod errors;
 mod plan;
 mod predict;
+mod sim;
 mod strike;
 
 #[pymodule]
@@ -21,6 +22,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(strike::outgoing_velocity, m)?)?;
     m.add_function(wrap_pyfunction!(strike::racket_for, m)?)?;
     m.add_function(wrap_pyfunction!(strike::select_strike, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::run_trials, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

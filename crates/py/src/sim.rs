@@ -1,0 +1,273 @@
+//! The closed-loop simulator's trials (`pingpong.sim.run_trials`): one trial per real
+//! incoming ball, the robot's controller and drivers against the world, judged by the referee
+//! (`crates/sim/src/trial.rs`, `docs/simulator.md`, "Trials").
+
+use std::time::Instant;
+
+use numpy::{PyArray1, PyArray2, PyReadonlyArray2, ndarray::Array2};
+use pingpong_core::ball::BallState;
+use pingpong_core::control::ControllerConfig;
+use pingpong_core::math::Vec3;
+use pingpong_core::strike::{DEFAULT_STRIKE_HEIGHT_M, Strategy};
+use pingpong_sim::SimConfig;
+use pingpong_sim::states::{MAX_SPEED_M_S, MAX_SPIN_RAD_S, RealState};
+use pingpong_sim::trial::{Incoming, Summary, TrialRecord, TrialSetup, run_trials as sim_run};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::errors::value_error;
+
+/// Largest number of trials per call.
+const MAX_TRIALS: usize = 1_000_000;
+
+/// The strike strategy named `name` with its parameter.
+fn strategy_of(name: &str, height_m: f64, plane_y_m: f64) -> PyResult<Strategy<f64>> {
+    match name {
+        "fuzzy" => Ok(Strategy::default()),
+        "fixed-height" => {
+            if !(height_m.is_finite() && (0.05..=1.0).contains(&height_m)) {
+                return Err(value_error(format!(
+                    "height_m must be in [0.05, 1] m, got {height_m}"
+                )));
+            }
+            Ok(Strategy::FixedHeight { z_m: height_m })
+        }
+        "virtual-plane" => {
+            if !(plane_y_m.is_finite() && (-1.0..=3.0).contains(&plane_y_m)) {
+                return Err(value_error(format!(
+                    "plane_y_m must be in [-1, 3] m, got {plane_y_m}"
+                )));
+            }
+            Ok(Strategy::VirtualPlane { y_m: plane_y_m })
+        }
+        other => Err(value_error(format!(
+            "strategy must be 'fuzzy', 'fixed-height' or 'virtual-plane', got {other:?}"
+        ))),
+    }
+}
+
+fn probability(x: f64, name: &str) -> PyResult<f64> {
+    if !(x.is_finite() && (0.0..=1.0).contains(&x)) {
+        return Err(value_error(format!("{name} must be in [0, 1], got {x}")));
+    }
+    Ok(x)
+}
+
+/// The rows of `states` as real incoming balls (the same checks as the state loader).
+fn incoming_of(states: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Incoming>> {
+    let a = states.as_array();
+    let (n, cols) = a.dim();
+    if cols != 9 {
+        return Err(value_error(format!(
+            "states must have shape (n, 9), got ({n}, {cols})"
+        )));
+    }
+    if n == 0 {
+        return Err(value_error("states is empty"));
+    }
+    if n > MAX_TRIALS {
+        return Err(value_error(format!(
+            "at most {MAX_TRIALS} states per call, got {n}"
+        )));
+    }
+    let mut out = Vec::with_capacity(n);
+    for (i, r) in a.outer_iter().enumerate() {
+        let bad = |why: &str| value_error(format!("states[{i}]: {why}"));
+        if r.iter().any(|x| !x.is_finite()) {
+            return Err(bad("contains NaN or infinite values"));
+        }
+        let state = BallState::new(
+            Vec3::new(r[0], r[1], r[2]),
+            Vec3::new(r[3], r[4], r[5]),
+            Vec3::new(r[6], r[7], r[8]),
+        );
+        if state.vel.norm() > MAX_SPEED_M_S {
+            return Err(bad("speed above 40 m/s"));
+        }
+        if state.spin.norm() > MAX_SPIN_RAD_S {
+            return Err(bad("spin above 1500 rad/s"));
+        }
+        if state.pos.z < -0.76 {
+            return Err(bad("below the floor (z < -0.76 m)"));
+        }
+        out.push(Incoming::Real(RealState {
+            id: i as u64,
+            state,
+        }));
+    }
+    Ok(out)
+}
+
+fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("strategy", &s.strategy)?;
+    d.set_item("seed", s.seed)?;
+    d.set_item("trials", s.trials)?;
+    d.set_item("errors", s.errors)?;
+    d.set_item("in_play", s.in_play)?;
+    d.set_item("reachable", s.reachable)?;
+    d.set_item("returned", s.returned)?;
+    d.set_item("returned_reachable", s.returned_reachable)?;
+    d.set_item("returned_unreachable", s.returned_unreachable)?;
+    d.set_item("return_rate", s.return_rate)?;
+    d.set_item("return_rate_in_play", s.return_rate_in_play)?;
+    d.set_item("return_rate_reachable", s.return_rate_reachable)?;
+    d.set_item("median_landing_error_m", s.median_landing_error_m)?;
+    d.set_item("p90_landing_error_m", s.p90_landing_error_m)?;
+    d.set_item("median_strike_error_m", s.median_strike_error_m)?;
+    d.set_item("median_strike_time_error_ms", s.median_strike_time_error_ms)?;
+    d.set_item("misses", &s.misses)?;
+    d.set_item("misses_reachable", &s.misses_reachable)?;
+    d.set_item("unreachable_reasons", &s.unreachable_reasons)?;
+    d.set_item("limit_violations", s.limit_violations)?;
+    d.set_item("trials_with_violations", s.trials_with_violations)?;
+    d.set_item("stall_steps", s.stall_steps)?;
+    d.set_item("min_travel_margin", s.min_travel_margin)?;
+    d.set_item("max_speed_ratio", s.max_speed_ratio)?;
+    d.set_item("sim_time_s", s.sim_time_s)?;
+    d.set_item("trial_wall_time_s", s.trial_wall_time_s)?;
+    d.set_item("realtime_factor_per_core", s.realtime_factor_per_core)?;
+    d.set_item("wall_time_s", s.wall_time_s)?;
+    d.set_item("realtime_factor", s.realtime_factor)?;
+    d.set_item("threads", s.threads)?;
+    Ok(d)
+}
+
+fn rows<const K: usize>(py: Python<'_>, v: Vec<[f64; K]>) -> PyResult<Bound<'_, PyArray2<f64>>> {
+    let n = v.len();
+    let flat: Vec<f64> = v.into_iter().flatten().collect();
+    let arr = Array2::from_shape_vec((n, K), flat).map_err(|e| value_error(e.to_string()))?;
+    Ok(PyArray2::from_owned_array(py, arr))
+}
+
+/// Runs one closed-loop trial per row of `states` (position, velocity, spin; frame T; SI)
+/// with the named strategy, in parallel (rayon, all cores unless `threads`), the GIL
+/// released. Returns a dict: `summary` (the sim's `Summary`), and per trial `landing_xy`
+/// (n, 2), `landing_error_m`, `returned`, `reachable`, `in_play`, `strike_xyz` (n, 3: the
+/// controller's predicted strike point, frame T), `hit_xyz` (n, 3: the actual contact),
+/// `strike_error_m` (NaN where none), `verdict` and `miss_reason` (None for a legal return)
+/// and `error` (None, or why the trial could not run).
+#[pyfunction]
+#[pyo3(signature = (
+    states, strategy = "fuzzy", seed = 0, noise_mm = 2.0, drop = 0.01, outliers = 0.005,
+    height_m = DEFAULT_STRIKE_HEIGHT_M, plane_y_m = 0.2, threads = None
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn run_trials<'py>(
+    py: Python<'py>,
+    states: PyReadonlyArray2<'py, f64>,
+    strategy: &str,
+    seed: u64,
+    noise_mm: f64,
+    drop: f64,
+    outliers: f64,
+    height_m: f64,
+    plane_y_m: f64,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let strat = strategy_of(strategy, height_m, plane_y_m)?;
+    if !(noise_mm.is_finite() && (0.0..=500.0).contains(&noise_mm)) {
+        return Err(value_error(format!(
+            "noise_mm must be in [0, 500] mm, got {noise_mm}"
+        )));
+    }
+    let mut sim = SimConfig::default();
+    sim.vision.noise_sigma_m = [noise_mm * 1e-3; 3];
+    sim.vision.drop_probability = probability(drop, "drop")?;
+    sim.vision.outlier_probability = probability(outliers, "outliers")?;
+    if let Some(t) = threads
+        && !(1..=256).contains(&t)
+    {
+        return Err(value_error(format!("threads must be in [1, 256], got {t}")));
+    }
+    let incoming = incoming_of(&states)?;
+    let setup = TrialSetup::new(sim, ControllerConfig::default())
+        .map_err(|e| value_error(e.to_string()))?
+        .with_strategy(strat);
+    let pool = {
+        let mut b = rayon::ThreadPoolBuilder::new();
+        if let Some(t) = threads {
+            b = b.num_threads(t);
+        }
+        b.build()
+            .map_err(|e| value_error(format!("thread pool: {e}")))?
+    };
+    let (results, wall) = py.detach(|| {
+        let t0 = Instant::now();
+        let r = pool.install(|| sim_run(&setup, seed, &incoming, &|_| {}));
+        (r, t0.elapsed().as_secs_f64())
+    });
+    let n = results.len();
+    let mut records: Vec<TrialRecord> = Vec::with_capacity(n);
+    let mut errors: Vec<Option<String>> = Vec::with_capacity(n);
+    let nan2 = [f64::NAN; 2];
+    let nan3 = [f64::NAN; 3];
+    let (mut landing_xy, mut strike_xyz, mut hit_xyz) = (
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+    );
+    let (mut landing_err, mut strike_err) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let (mut returned, mut reachable, mut in_play) = (
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+    );
+    let mut verdict: Vec<&'static str> = Vec::with_capacity(n);
+    let mut miss: Vec<Option<&'static str>> = Vec::with_capacity(n);
+    for r in results {
+        match r {
+            Ok(r) => {
+                landing_xy.push(r.landing_xy.unwrap_or(nan2));
+                landing_err.push(r.landing_error_m.unwrap_or(f64::NAN));
+                strike_xyz.push(r.strike.map_or(nan3, |s| s.predicted_pos));
+                hit_xyz.push(r.strike.and_then(|s| s.actual_pos).unwrap_or(nan3));
+                strike_err.push(r.strike.and_then(|s| s.error_m).unwrap_or(f64::NAN));
+                returned.push(r.legal);
+                reachable.push(r.reachable);
+                in_play.push(r.in_play);
+                verdict.push(r.verdict);
+                miss.push((!r.legal).then_some(r.verdict));
+                errors.push(None);
+                records.push(r);
+            }
+            Err(e) => {
+                landing_xy.push(nan2);
+                landing_err.push(f64::NAN);
+                strike_xyz.push(nan3);
+                hit_xyz.push(nan3);
+                strike_err.push(f64::NAN);
+                returned.push(false);
+                reachable.push(false);
+                in_play.push(false);
+                verdict.push("error");
+                miss.push(Some("error"));
+                errors.push(Some(e.to_string()));
+            }
+        }
+    }
+    let n_err = errors.iter().filter(|e| e.is_some()).count();
+    let name = setup.controller.strategy.kind().name();
+    let summary = pingpong_sim::trial::summarise(
+        name,
+        seed,
+        &records,
+        n_err,
+        wall,
+        pool.current_num_threads(),
+    );
+    let d = PyDict::new(py);
+    d.set_item("summary", summary_dict(py, &summary)?)?;
+    d.set_item("landing_xy", rows(py, landing_xy)?)?;
+    d.set_item("landing_error_m", PyArray1::from_vec(py, landing_err))?;
+    d.set_item("returned", PyArray1::from_vec(py, returned))?;
+    d.set_item("reachable", PyArray1::from_vec(py, reachable))?;
+    d.set_item("in_play", PyArray1::from_vec(py, in_play))?;
+    d.set_item("strike_xyz", rows(py, strike_xyz)?)?;
+    d.set_item("hit_xyz", rows(py, hit_xyz)?)?;
+    d.set_item("strike_error_m", PyArray1::from_vec(py, strike_err))?;
+    d.set_item("verdict", verdict)?;
+    d.set_item("miss_reason", miss)?;
+    d.set_item("error", errors)?;
+    Ok(d)
+}
