@@ -1,30 +1,312 @@
-"""The pingpong command line: ``python -m pingpong demo`` (the README's main job)."""
+"""The pingpong command line: ``python -m pingpong demo|trials|plan|plot`` (also ``pingpong``).
+
+- ``demo``: the README's main job (a simulated match of real incoming balls per strategy,
+  then the predictor); summary table and PNGs under ``--out``.
+- ``trials``: the closed-loop trials of one strategy; prints the summary, ``--json`` saves it
+  with the per-trial arrays.
+- ``plan``: one strike plan from home at rest; prints it, ``--out`` plots the X/Y/Z axes.
+- ``plot``: the return-rate and landing figures from saved ``trials --json`` files.
+
+``--config FILE`` (demo, trials) reads a TOML file (``docs/config.md``); options given on the
+command line win over the file. Bad arguments exit with status 2 and a message.
+"""
 
 from __future__ import annotations
 
 import argparse
+import json
+import math
 import sys
 from pathlib import Path
+from typing import Any
 
+import numpy as np
+
+from pingpong import config as _config
 from pingpong import demo
+
+#: Version of the ``trials --json`` file layout.
+TRIALS_JSON_FORMAT = 1
+
+
+def _finite(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
+    return v
+
+
+def _positive_float(text: str) -> float:
+    v = _finite(text)
+    if v <= 0.0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
+    return v
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if v <= 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {v}")
+    return v
+
+
+def _seed(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if not 0 <= v < 2**64:
+        raise argparse.ArgumentTypeError(f"must be in [0, 2**64), got {v}")
+    return v
+
+
+def _noise(text: str) -> float:
+    v = _finite(text)
+    if not 0.0 <= v <= 500.0:
+        raise argparse.ArgumentTypeError(f"must be in [0, 500] mm, got {text!r}")
+    return v
+
+
+def _existing_file(text: str) -> Path:
+    p = Path(text)
+    if not p.is_file():
+        raise argparse.ArgumentTypeError(f"no such file: {text}")
+    return p
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="pingpong", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    d = sub.add_parser(
+        "demo",
+        help="run the main job: a simulated match of real incoming balls per strategy, then prediction; summary and plots",
+    )
+    d.add_argument("--states", type=_existing_file, default=None, help="DeepMind state JSON (default: data/deepmind/rallies-1000.json)")
+    d.add_argument("--limit", type=_positive_int, default=None, help="number of states (default: [demo] limit, 300)")
+    d.add_argument("--seed", type=_seed, default=None, help="seed of the trials and of the prediction noise (default: [sim] seed, 0)")
+    d.add_argument("--out", type=Path, default=Path("out"), help="folder for the PNGs (default out)")
+    d.add_argument("--config", type=_existing_file, default=None, help="TOML configuration (docs/config.md)")
+
+    t = sub.add_parser("trials", help="closed-loop trials of one strategy; summary, optional JSON record")
+    t.add_argument("--states", type=_existing_file, default=None, help="DeepMind state JSON (default: data/deepmind/rallies-1000.json)")
+    t.add_argument("--limit", type=_positive_int, default=None, help="use the first N states (default: all)")
+    t.add_argument("--strategy", choices=("fuzzy", "fixed-height", "virtual-plane"), default=None, help="strike strategy (default: [strategy] name, fuzzy)")
+    t.add_argument("--seed", type=_seed, default=None, help="the run's seed (default: [sim] seed, 0)")
+    t.add_argument("--noise-mm", type=_noise, default=None, help="camera noise sigma per axis, mm, in [0, 500] (default: [sim] noise_mm, 2)")
+    t.add_argument("--json", type=Path, default=None, metavar="OUT", help="write the summary and per-trial arrays to OUT")
+    t.add_argument("--config", type=_existing_file, default=None, help="TOML configuration (docs/config.md)")
+
+    p = sub.add_parser("plan", help="one strike plan from home at rest: printed, optionally plotted")
+    p.add_argument("--strike", type=_finite, nargs=3, required=True, metavar=("X", "Y", "Z"), help="strike position, m, frame M")
+    p.add_argument("--t-hit", type=_positive_float, required=True, metavar="T", help="strike time, s from now (> 0)")
+    p.add_argument(
+        "--velocity", type=_finite, nargs=3, default=[0.0, 1.0, 0.0], metavar=("VX", "VY", "VZ"),
+        help="paddle velocity at the hit, m/s, frame M (default 0 1 0)",
+    )
+    p.add_argument("--out", type=Path, default=None, metavar="PNG", help="plot the X/Y/Z positions and speeds into PNG")
+
+    q = sub.add_parser("plot", help="return-rate and landing figures from saved `trials --json` files")
+    q.add_argument("--json", type=_existing_file, nargs="+", required=True, metavar="FILE", help="one or more trials JSON files")
+    q.add_argument("--out", type=Path, default=Path("out"), metavar="DIR", help="folder for the PNGs (default out)")
+    return parser
+
+
+def _load_config(parser: argparse.ArgumentParser, path: Path | None) -> _config.Config:
+    if path is None:
+        return _config.Config()
+    try:
+        return _config.load(path)
+    except (OSError, ValueError) as e:
+        parser.error(f"--config: {e}")
+
+
+def _states(parser: argparse.ArgumentParser, path: Path | None) -> tuple[Path, np.ndarray]:
+    from pingpong.data import default_states_path, load_states
+
+    try:
+        p = path or default_states_path()
+        _ids, states = load_states(p)
+    except (OSError, ValueError) as e:
+        parser.error(f"--states: {e}")
+    return p, states
+
+
+def _jsonable(x: Any) -> Any:
+    """numpy arrays and scalars to lists / Python numbers; NaN and inf to None (strict JSON)."""
+    if isinstance(x, np.ndarray):
+        return _jsonable(x.tolist())
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.generic):
+        return _jsonable(x.item())
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
+def _print_summary(s: dict[str, Any]) -> None:
+    from pingpong.sim import wilson_interval
+
+    lo, hi = wilson_interval(int(s["returned_reachable"]), int(s["reachable"]))
+    print(f"strategy {s['strategy']}, seed {s['seed']}: {s['trials']} trials, {s['errors']} failed")
+    print(f"  in play {s['in_play']}, reachable {s['reachable']}, legal returns {s['returned']}")
+    print(f"  return rate of reachable: {100 * s['return_rate_reachable']:.1f} % [95 % CI {100 * lo:.1f}, {100 * hi:.1f}]")
+    print(f"  return rate of all trials: {100 * s['return_rate']:.1f} %")
+    print(f"  median landing error: {demo._mm(s['median_landing_error_m'])}, median strike error: {demo._mm(s['median_strike_error_m'])}")
+    print(f"  top misses: {demo._top_misses(s['misses'])}")
+    print(f"  limit violations: {s['limit_violations']}")
+    print(f"  wall {s['wall_time_s']:.2f} s ({s['threads']} threads, {s['realtime_factor']:.0f}x real time)")
+
+
+def _trials(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    from pingpong.sim import StrategyName, run_trials
+
+    cfg = _load_config(parser, args.config)
+    path, states = _states(parser, args.states)
+    if args.limit is not None:
+        states = states[: args.limit]
+    strategy: StrategyName = args.strategy or cfg.strategy.name
+    seed = cfg.sim.seed if args.seed is None else args.seed
+    noise = cfg.sim.noise_mm if args.noise_mm is None else args.noise_mm
+    try:
+        r = run_trials(
+            states, strategy, seed, noise, cfg.sim.drop, cfg.sim.outliers,
+            height_m=cfg.strategy.height_m, plane_y_m=cfg.strategy.plane_y_m,
+        )  # fmt: skip
+    except (TypeError, ValueError) as e:
+        parser.error(str(e))
+    _print_summary(r.summary)
+    if args.json is not None:
+        record = {
+            "format": TRIALS_JSON_FORMAT,
+            "states": str(path),
+            "target_xy": list(demo.TARGET_XY),
+            "options": {
+                "strategy": strategy, "seed": seed, "noise_mm": noise, "drop": cfg.sim.drop,
+                "outliers": cfg.sim.outliers, "height_m": cfg.strategy.height_m, "plane_y_m": cfg.strategy.plane_y_m,
+            },
+            "summary": r.summary,
+            "trials": {
+                "landing_xy": r.landing_xy, "landing_error_m": r.landing_error_m, "returned": r.returned,
+                "reachable": r.reachable, "in_play": r.in_play, "strike_xyz": r.strike_xyz, "hit_xyz": r.hit_xyz,
+                "strike_error_m": r.strike_error_m, "verdict": r.verdict, "miss_reason": r.miss_reason, "error": r.error,
+            },
+        }  # fmt: skip
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(_jsonable(record), indent=1, allow_nan=False) + "\n", encoding="utf-8")
+        print(f"wrote {args.json}")
+    return 0
+
+
+def _plan(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    from pingpong.plan import DEFAULT_HOME, AXIS_NAMES, InfeasibleError, plan_strike
+
+    home = np.array(DEFAULT_HOME, dtype=np.float64)
+    current = np.column_stack([home, np.zeros(5), np.zeros(5)])
+    pose = [*args.strike, 0.0, 0.0]
+    try:
+        traj = plan_strike(current, pose, args.velocity, args.t_hit)
+    except InfeasibleError as e:
+        earliest = e.earliest_t_hit_s
+        hint = f"; earliest feasible --t-hit {earliest:.4f}" if earliest is not None else "; no strike time works"
+        print(f"pingpong plan: infeasible: {e.reason}{hint}", file=sys.stderr)
+        return 1
+    except (TypeError, ValueError) as e:
+        parser.error(str(e))
+    pos, vel, _acc = traj.sample(traj.t_hit_s)
+    print(f"t_hit {traj.t_hit_s:.4f} s, follow-through done {traj.t_stopped_s:.4f} s, home at rest {traj.duration_s:.4f} s")
+    print("at t_hit:  " + "  ".join(f"{n} {x:+.4f}" for n, x in zip(AXIS_NAMES, pos)) + "   (m, rad; frame M)")
+    print("velocity:  " + "  ".join(f"{n} {x:+.4f}" for n, x in zip(AXIS_NAMES, vel)) + "   (m/s, rad/s)")
+    if args.out is not None:
+        from pingpong.plot import strike_plan_figure
+
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        print(f"wrote {strike_plan_figure(traj, args.out)}")
+    return 0
+
+
+def _read_trials_json(parser: argparse.ArgumentParser, path: Path) -> dict[str, Any]:
+    try:
+        rec = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as e:
+        parser.error(f"--json {path}: {e}")
+    if not isinstance(rec, dict) or not isinstance(rec.get("summary"), dict) or not isinstance(rec.get("trials"), dict):
+        parser.error(f"--json {path}: not a `pingpong trials --json` record (needs 'summary' and 'trials')")
+    s = rec["summary"]
+    missing = [k for k in ("strategy", "trials", "reachable", "returned", "returned_reachable") if k not in s]
+    if missing or "landing_xy" not in rec["trials"]:
+        parser.error(f"--json {path}: the record lacks {', '.join(missing or ['trials.landing_xy'])}")
+    try:
+        xy = np.array(rec["trials"]["landing_xy"], dtype=np.float64).reshape(-1, 2)  # null -> NaN
+    except (TypeError, ValueError) as e:
+        parser.error(f"--json {path}: trials.landing_xy is not an (n, 2) array: {e}")
+    rec["trials"]["landing_xy"] = xy
+    return rec
+
+
+def _plot(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    from pingpong import plot
+
+    records = [_read_trials_json(parser, p) for p in args.json]
+    names = [str(r["summary"]["strategy"]) for r in records]
+    if len(set(names)) != len(names):
+        parser.error(f"--json: one file per strategy, got {', '.join(names)}")
+    target = records[0].get("target_xy", list(demo.TARGET_XY))
+    args.out.mkdir(parents=True, exist_ok=True)
+    written = [plot.return_rate_figure([r["summary"] for r in records], args.out / "return_rates.png")]
+    written.append(
+        plot.landing_points_figure(
+            {n: r["trials"]["landing_xy"] for n, r in zip(names, records)},
+            (float(target[0]), float(target[1])),
+            args.out / "landing_points.png",
+            {n: r["summary"].get("median_landing_error_m") for n, r in zip(names, records)},
+        )
+    )
+    for w in written:
+        print(f"wrote {w}")
+    return 0
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="pingpong", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True)
-    d = sub.add_parser("demo", help="run the main job: a simulated match of real incoming balls per strategy, then prediction; summary and plots")
-    d.add_argument("--states", type=Path, default=None, help="DeepMind state JSON (default: data/deepmind/rallies-1000.json)")
-    d.add_argument("--limit", type=int, default=300, help="number of states (default 300)")
-    d.add_argument("--seed", type=int, default=0, help="seed of the trials and of the prediction noise (default 0)")
-    d.add_argument("--out", type=Path, default=Path("out"), help="folder for the PNGs")
+    """Runs the CLI; returns the exit code (argparse exits with 2 on bad arguments)."""
+    parser = _parser()
     args = parser.parse_args(argv)
     if args.command == "demo":
-        if args.limit <= 0:
-            parser.error("--limit must be > 0")
-        if args.seed < 0:
-            parser.error("--seed must be >= 0")
-        return demo.run(args.states, args.limit, args.seed, args.out)
-    return 2
+        cfg = _load_config(parser, args.config)
+        limit = cfg.demo.limit if args.limit is None else args.limit
+        seed = cfg.sim.seed if args.seed is None else args.seed
+        options = None
+        if args.config is not None:
+            options = {
+                "noise_mm": cfg.sim.noise_mm, "drop": cfg.sim.drop, "outliers": cfg.sim.outliers,
+                "height_m": cfg.strategy.height_m, "plane_y_m": cfg.strategy.plane_y_m,
+            }  # fmt: skip
+        if args.states is None:
+            from pingpong.data import default_states_path
+
+            try:
+                default_states_path()
+            except FileNotFoundError as e:
+                parser.error(f"--states: {e}")
+        return demo.run(args.states, limit, seed, args.out, options)
+    if args.command == "trials":
+        return _trials(parser, args)
+    if args.command == "plan":
+        return _plan(parser, args)
+    if args.command == "plot":
+        return _plot(parser, args)
+    return 2  # pragma: no cover (argparse requires a command)
 
 
 if __name__ == "__main__":

@@ -16,6 +16,7 @@ and ``prediction_errors.png``.
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -24,7 +25,17 @@ from pingpong import plot
 from pingpong.ball import simulate_ball
 from pingpong.data import default_states_path, load_states
 from pingpong.predict import Predictor
-from pingpong.sim import STRATEGIES, TrialResults, run_trials, wilson_interval
+from pingpong.sim import (
+    DEFAULT_DROP,
+    DEFAULT_HEIGHT_M,
+    DEFAULT_NOISE_MM,
+    DEFAULT_OUTLIERS,
+    DEFAULT_PLANE_Y_M,
+    STRATEGIES,
+    TrialResults,
+    run_trials,
+    wilson_interval,
+)
 
 STRIKE_Z_M = 0.25
 HORIZONS_S = (0.30, 0.15, 0.05)
@@ -112,13 +123,32 @@ def _top_misses(misses: dict[str, int], k: int = 3) -> str:
     return ", ".join(f"{name} {n}" for name, n in top) or "-"
 
 
-def match_part(path: Path, states: np.ndarray, seed: int, out_dir: Path) -> list[Path]:
-    """Part 1: the closed-loop trials per strategy, the summary table and its figures."""
+def match_part(
+    path: Path, states: np.ndarray, seed: int, out_dir: Path, sim_options: Mapping[str, float] | None = None
+) -> list[Path]:
+    """Part 1: the closed-loop trials per strategy, the summary table and its figures.
+
+    ``sim_options``: keyword arguments of :func:`pingpong.sim.run_trials` (``noise_mm``,
+    ``drop``, ``outliers``, ``height_m``, ``plane_y_m``), e.g. from ``--config``.
+    """
     print(f"== Part 1: simulated match, {len(states)} real rally states from {path}, seed {seed} ==")
+    o = {
+        "noise_mm": DEFAULT_NOISE_MM,
+        "drop": DEFAULT_DROP,
+        "outliers": DEFAULT_OUTLIERS,
+        "height_m": DEFAULT_HEIGHT_M,
+        "plane_y_m": DEFAULT_PLANE_Y_M,
+    }
+    unknown = sorted(set(sim_options or {}) - set(o))
+    if unknown:
+        raise ValueError(f"sim_options: unknown key {unknown[0]!r}; keys are {', '.join(o)}")
+    o.update(sim_options or {})
     results: list[TrialResults] = []
     for name in STRATEGIES:
         print(f"  {name}: {len(states)} trials ...", end="", flush=True)
-        r = run_trials(states, name, seed)
+        r = run_trials(
+            states, name, seed, o["noise_mm"], o["drop"], o["outliers"], height_m=o["height_m"], plane_y_m=o["plane_y_m"]
+        )
         s = r.summary
         print(f" {s['wall_time_s']:.1f} s ({s['threads']} threads, {s['realtime_factor']:.0f}x real time)", flush=True)
         results.append(r)
@@ -160,14 +190,16 @@ def match_part(path: Path, states: np.ndarray, seed: int, out_dir: Path) -> list
     return written
 
 
-def run(states_path: Path | None, limit: int, seed: int, out_dir: Path) -> int:
-    """``python -m pingpong demo``: both parts; returns the exit code."""
+def run(
+    states_path: Path | None, limit: int, seed: int, out_dir: Path, sim_options: Mapping[str, float] | None = None
+) -> int:
+    """``python -m pingpong demo``: both parts; returns the exit code (``sim_options``: see :func:`match_part`)."""
     path = states_path or default_states_path()
     _ids, states = load_states(path)
     states = states[:limit]
     t0 = time.perf_counter()
     out_dir.mkdir(parents=True, exist_ok=True)
-    written = match_part(path, states, seed, out_dir)
+    written = match_part(path, states, seed, out_dir, sim_options)
     written += prediction_part(path, states[:PREDICTION_STATES], seed, out_dir)
     print()
     for w in written:

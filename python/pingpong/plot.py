@@ -111,8 +111,8 @@ def return_rate_figure(rows: list[dict[str, Any]], path: Path) -> Path:
             p = n / d if d else 0.0
             a, b = wilson_interval(n, d)
             rates.append(100 * p)
-            lo.append(100 * (p - a))
-            hi.append(100 * (b - p))
+            lo.append(max(0.0, 100 * (p - a)))  # rounding at p = 0 or 1
+            hi.append(max(0.0, 100 * (b - p)))
         colours = [STRATEGY_COLOURS.get(r["strategy"], "C7") for r in rows]
         bars = ax.bar(
             x + (k - 0.5) * width,
@@ -184,6 +184,39 @@ def landing_points_figure(
     axes[0][0].set_ylabel("y (m), table frame T (robot at -y)")
     axes[1][0].set_ylabel("y (m), frame T")
     fig.suptitle("Where the legal returns landed (top view)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def strike_plan_figure(traj: Any, path: Path, n: int = 600) -> Path:
+    """The X/Y/Z axis positions and speeds of a strike plan against time, the hit marked.
+
+    As the first paper's figures 5-6: ``traj`` is a :class:`pingpong.StrikeTrajectory`
+    (frame M, m and m/s); sampled at ``n`` times over ``[0, duration_s]``.
+    """
+    plt = _pyplot()
+    t_end = max(float(traj.duration_s), float(traj.t_hit_s)) * 1.05
+    ts = np.linspace(0.0, t_end, n)
+    pos, vel, _acc = traj.sample_many(ts)
+    p_hit, v_hit, _ = traj.sample(traj.t_hit_s)
+    fig, (ax_p, ax_v) = plt.subplots(2, 1, figsize=(7.5, 6.5), sharex=True)
+    for k, name in enumerate(("X", "Y", "Z")):
+        c = f"C{k}"
+        ax_p.plot(ts, pos[:, k], color=c, label=name)
+        ax_v.plot(ts, vel[:, k], color=c, label=f"v{name}")
+        ax_p.plot(traj.t_hit_s, p_hit[k], "o", color=c, ms=6, zorder=3)
+        ax_v.plot(traj.t_hit_s, v_hit[k], "o", color=c, ms=6, zorder=3)
+    for ax in (ax_p, ax_v):
+        ax.axvline(traj.t_hit_s, color="red", ls="--", lw=1.0, label=f"hit, t = {traj.t_hit_s:.3f} s")
+        ax.axvline(traj.t_stopped_s, color="0.5", ls=":", lw=1.0, label="follow-through done")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="best")
+    ax_p.set_ylabel("axis position (m), frame M")
+    ax_v.set_ylabel("axis speed (m/s)")
+    ax_v.set_xlabel("time from planning (s)")
+    ax_p.set_title("Strike plan: X/Y/Z axes (approach, hit, follow-through, return home)")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
