@@ -12,8 +12,10 @@ from __future__ import annotations
 from pingpong import sim
 from pingpong._core import __version__
 from pingpong.ball import simulate_ball
+from pingpong.control import Controller
 from pingpong.plan import InfeasibleError, StrikeTrajectory, YangPlan, default_limits, plan_strike, yang_plan
 from pingpong.predict import Predictor
+from pingpong.pulse import StepGenerator
 from pingpong.strike import (
     RacketState,
     StrikeEvaluation,
@@ -41,3 +43,4 @@ __all__ += [
     "racket_for",
     "select_strike",
 ]
+__all__ += ["Controller", "StepGenerator"]

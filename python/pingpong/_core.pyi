@@ -125,3 +125,39 @@ def run_trials(
     plane_y_m: float = 0.2,
     threads: int | None = None,
 ) -> dict[str, Any]: ...
+
+# --- pulses (crates/py/src/pulse.rs) ---
+
+class StepGenerator:
+    def __init__(
+        self,
+        steps_per_unit: float,
+        *,
+        tick_hz: int = 1_000_000,
+        pulse_ticks: int = 2,
+        min_interval_ticks: int = 4,
+        dir_setup_ticks: int = 2,
+        max_step_rate_hz: int = 200_000,
+        invert: bool = False,
+    ) -> None: ...
+    @property
+    def signed_steps_per_unit(self) -> float: ...
+    @property
+    def step_interval_ticks(self) -> int: ...
+    @property
+    def reversal_ticks(self) -> int: ...
+    def step_times(
+        self, trajectory: StrikeTrajectory, axis: int
+    ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.bool_]]: ...
+
+# --- controller (crates/py/src/control.rs) ---
+
+class Controller:
+    def __init__(self, strategy: str = "fuzzy", height_m: float = 0.22, plane_y_m: float = 0.2) -> None: ...
+    @property
+    def phase(self) -> str: ...
+    def tick(
+        self, now_us: int, frame: tuple[int, tuple[float, float, float]] | None = None, estop: bool = False
+    ) -> dict[str, Any]: ...
+    def plan(self) -> tuple[StrikeTrajectory, int] | None: ...
+    def reset(self, now_us: int) -> None: ...

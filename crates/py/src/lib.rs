@@ -7,9 +7,11 @@
 use pyo3::prelude::*;
 
 mod ball;
+mod control;
 mod errors;
 mod plan;
 mod predict;
+mod pulse;
 mod sim;
 mod strike;
 
@@ -23,6 +25,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(strike::racket_for, m)?)?;
     m.add_function(wrap_pyfunction!(strike::select_strike, m)?)?;
     m.add_function(wrap_pyfunction!(sim::run_trials, m)?)?;
+    m.add_class::<pulse::PyStepGenerator>()?;
+    m.add_class::<control::PyController>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

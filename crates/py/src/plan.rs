@@ -528,10 +528,10 @@ fn py_plan_strike(
 /// A planned strike: five axis profiles sampled at any time (s from the planning instant).
 #[pyclass(module = "pingpong._core", name = "StrikeTrajectory", frozen)]
 pub struct PyStrikeTrajectory {
-    traj: StrikeTrajectory<f64>,
+    pub(crate) traj: StrikeTrajectory<f64>,
 }
 
-fn axis_index(axis: usize) -> PyResult<Axis> {
+pub(crate) fn axis_index(axis: usize) -> PyResult<Axis> {
     Axis::ALL
         .get(axis)
         .copied()

@@ -21,7 +21,7 @@ use crate::errors::value_error;
 const MAX_TRIALS: usize = 1_000_000;
 
 /// The strike strategy named `name` with its parameter.
-fn strategy_of(name: &str, height_m: f64, plane_y_m: f64) -> PyResult<Strategy<f64>> {
+pub(crate) fn strategy_of(name: &str, height_m: f64, plane_y_m: f64) -> PyResult<Strategy<f64>> {
     match name {
         "fuzzy" => Ok(Strategy::default()),
         "fixed-height" => {
