@@ -12,6 +12,14 @@
 //! class), `minimum_duration = t_hit`. Ruckig plans only the approach (no follow-through, no
 //! return) and ignores the travel; the bench also counts how often it met t_hit and how often
 //! its trajectory left the travel.
+//!
+//! C++ Ruckig (the `ruckig` crate, 0.19, built through cxx): its Rust wrapper has no
+//! `minimum_duration` (nor any other way to state "arrive at t_hit"), so it cannot solve the
+//! problem above. The bench therefore also times the **time-optimal** variant of the same
+//! problem (no minimum duration, otherwise identical) for C++ Ruckig and rsruckig, next to
+//! `plan_strike` asked for its earliest feasible strike time (full plan: approach,
+//! follow-through, return). The wrapper copies every input vector into the C++ object on each
+//! `calculate` (11 `std::vector` allocations), which is counted in its time.
 use criterion::{Criterion, criterion_group, criterion_main};
 use pingpong::core::math::{Real, lit};
 use pingpong::core::motion::AxisState;
@@ -19,6 +27,7 @@ use pingpong::core::plan::{
     AXES, GantryLimits, PlanError, StrikeInput, StrikeTrajectory, plan_strike, plan_strike_into,
 };
 use rsruckig::prelude::*;
+use ruckig as cpp;
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -137,6 +146,116 @@ fn ruckig_input(r: &StrikeInput<f64>, limits: &GantryLimits<f64>) -> InputParame
     input
 }
 
+/// The same request with t_hit moved to `plan_strike`'s earliest feasible strike time.
+fn at_earliest(r: &StrikeInput<f64>, limits: &GantryLimits<f64>) -> Option<StrikeInput<f64>> {
+    let mut probe = *r;
+    probe.t_hit_s = 1e-3;
+    match plan_strike(&probe, limits) {
+        Err(PlanError::TimeInfeasible {
+            earliest_t_hit_s, ..
+        }) => {
+            probe.t_hit_s = earliest_t_hit_s;
+            plan_strike(&probe, limits).ok().map(|_| probe)
+        }
+        _ => None,
+    }
+}
+
+/// The C++ Ruckig input of the time-optimal variant (no minimum duration: not settable).
+fn cpp_input(r: &StrikeInput<f64>, limits: &GantryLimits<f64>) -> cpp::InputParameter {
+    let mut input = cpp::InputParameter::new(AXES);
+    for (d, lim) in limits.axes.iter().enumerate() {
+        input.current_position[d] = r.current[d].pos;
+        input.current_velocity[d] = r.current[d].vel;
+        input.current_acceleration[d] = 0.0;
+        input.target_position[d] = r.strike_pose[d];
+        input.target_velocity[d] = r.strike_velocity[d];
+        input.target_acceleration[d] = 0.0;
+        input.max_velocity[d] = lim.vel_max;
+        input.max_acceleration[d] = lim.acc_max;
+        input.max_jerk[d] = f64::INFINITY;
+    }
+    input
+}
+
+/// Min over 15 runs of the mean of 32 calls of `f`, ns.
+fn best_of(mut f: impl FnMut()) -> f64 {
+    (0..15)
+        .map(|_| {
+            let t0 = Instant::now();
+            for _ in 0..32 {
+                f();
+            }
+            t0.elapsed().as_nanos() as f64 / 32.0
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// (median, worst) of a list of times.
+fn median_worst(mut times: Vec<f64>) -> (f64, f64) {
+    times.sort_by(f64::total_cmp);
+    let median = times.get(times.len() / 2).copied().unwrap_or(f64::NAN);
+    (median, times.last().copied().unwrap_or(f64::NAN))
+}
+
+/// Time-optimal variant, per request: C++ Ruckig, rsruckig (`minimum_duration = None`) and
+/// `plan_strike` at its earliest t_hit, each (median, worst) in ns, plus the largest duration
+/// difference C++ vs rsruckig and Ruckig vs plan_strike's earliest t_hit, s, and refusals.
+struct TimeOptimal {
+    cpp: (f64, f64),
+    rs: (f64, f64),
+    ours: (f64, f64),
+    cpp_vs_rs: f64,
+    ruckig_vs_ours: f64,
+    refused: usize,
+}
+
+fn time_optimal_per_request(set: &[StrikeInput<f64>]) -> TimeOptimal {
+    let limits = GantryLimits::<f64>::default();
+    let mut cpp_otg = cpp::Ruckig::new_direct(AXES, 0.001);
+    let mut cpp_traj = cpp::Trajectory::new_direct(AXES);
+    let mut otg = Ruckig::<AXES, IgnoreErrorHandler>::new(None, 0.001);
+    let mut traj = Trajectory::new(None);
+    let (mut tc, mut tr, mut to) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut cpp_vs_rs, mut ruckig_vs_ours, mut refused) = (0.0f64, 0.0f64, 0);
+    for r in set {
+        let Some(early) = at_earliest(r, &limits) else {
+            refused += 1;
+            continue;
+        };
+        let mut ci = cpp_input(r, &limits);
+        let mut ri = ruckig_input(r, &limits);
+        ri.minimum_duration = None;
+        let ok_c = cpp_otg.calculate(&mut ci, &mut cpp_traj);
+        if !matches!(ok_c, cpp::Result::Working | cpp::Result::Finished)
+            || otg.calculate(&ri, &mut traj).is_err()
+        {
+            refused += 1;
+            continue;
+        }
+        let (dc, dr) = (cpp_traj.get_duration(), traj.get_duration());
+        cpp_vs_rs = cpp_vs_rs.max((dc - dr).abs());
+        ruckig_vs_ours = ruckig_vs_ours.max((dc - early.t_hit_s).abs());
+        tc.push(best_of(|| {
+            let _ = black_box(cpp_otg.calculate(black_box(&mut ci), &mut cpp_traj));
+        }));
+        tr.push(best_of(|| {
+            let _ = black_box(otg.calculate(black_box(&ri), &mut traj));
+        }));
+        to.push(best_of(|| {
+            let _ = black_box(plan_strike(black_box(&early), &limits));
+        }));
+    }
+    TimeOptimal {
+        cpp: median_worst(tc),
+        rs: median_worst(tr),
+        ours: median_worst(to),
+        cpp_vs_rs,
+        ruckig_vs_ours,
+        refused,
+    }
+}
+
 /// Ruckig per request (as `per_request`), plus: how many met t_hit (to 1 µs), how many of
 /// those left the travel (1 ms sampling), how many were refused.
 fn ruckig_per_request(set: &[StrikeInput<f64>]) -> (f64, f64, usize, usize, usize) {
@@ -212,6 +331,28 @@ fn bench(c: &mut Criterion) {
         ok.len(),
         rm / ours
     );
+    let t = time_optimal_per_request(&ok);
+    println!(
+        "time-optimal variant, same {} requests (no minimum duration; {} refused): \
+         C++ ruckig median {:.0} ns, worst {:.0} ns; rsruckig median {:.0} ns, worst {:.0} ns; \
+         plan_strike at its earliest t_hit median {:.0} ns, worst {:.0} ns; \
+         median ratios C++ / plan_strike = {:.1}, rsruckig / plan_strike = {:.1}, \
+         C++ / rsruckig = {:.2}; max |duration C++ - rsruckig| = {:.1e} s, \
+         max |duration C++ - plan_strike earliest t_hit| = {:.1e} s",
+        ok.len(),
+        t.refused,
+        t.cpp.0,
+        t.cpp.1,
+        t.rs.0,
+        t.rs.1,
+        t.ours.0,
+        t.ours.1,
+        t.cpp.0 / t.ours.0,
+        t.rs.0 / t.ours.0,
+        t.cpp.0 / t.rs.0,
+        t.cpp_vs_rs,
+        t.ruckig_vs_ours,
+    );
     let l64 = GantryLimits::<f64>::default();
     let l32 = GantryLimits::<f32>::default();
     let ok32: Vec<StrikeInput<f32>> = ok.iter().map(cast).collect();
@@ -243,6 +384,36 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             k = (k + 1) % ruckig_set.len();
             let _ = otg.calculate(black_box(&ruckig_set[k]), &mut rtraj);
+        })
+    });
+    let mut cpp_set: Vec<cpp::InputParameter> = ok.iter().map(|r| cpp_input(r, &l64)).collect();
+    let mut cpp_otg = cpp::Ruckig::new_direct(AXES, 0.001);
+    let mut cpp_traj = cpp::Trajectory::new_direct(AXES);
+    c.bench_function("ruckig_cpp_time_optimal_f64", |b| {
+        b.iter(|| {
+            k = (k + 1) % cpp_set.len();
+            let _ = cpp_otg.calculate(black_box(&mut cpp_set[k]), &mut cpp_traj);
+        })
+    });
+    let rs_optimal: Vec<InputParameter<AXES>> = ruckig_set
+        .iter()
+        .map(|i| {
+            let mut i = i.clone();
+            i.minimum_duration = None;
+            i
+        })
+        .collect();
+    c.bench_function("rsruckig_time_optimal_f64", |b| {
+        b.iter(|| {
+            k = (k + 1) % rs_optimal.len();
+            let _ = otg.calculate(black_box(&rs_optimal[k]), &mut rtraj);
+        })
+    });
+    let earliest: Vec<StrikeInput<f64>> = ok.iter().filter_map(|r| at_earliest(r, &l64)).collect();
+    c.bench_function("plan_strike_earliest_f64", |b| {
+        b.iter(|| {
+            k = (k + 1) % earliest.len();
+            plan_strike(black_box(&earliest[k]), &l64)
         })
     });
     c.bench_function("plan_strike_time_infeasible_f64", |b| {
