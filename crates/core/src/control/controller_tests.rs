@@ -1,3 +1,5 @@
+//! Compiled only under `#[cfg(test)]` (the parent declares this module so).
+//!
 //! Closed-loop tests of the controller on the core's own ball model with ideal axes.
 
 use super::*;

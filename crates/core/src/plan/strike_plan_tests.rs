@@ -1,3 +1,5 @@
+//! Compiled only under `#[cfg(test)]` (the parent declares this module so).
+//!
 //! Tests of the strike planner: hand cases, ≥ 10⁵ random feasible requests (f64) plus a
 //! f32 run, infeasible requests and their earliest time, and an independent check that
 //! requests reachable by construction are never refused.

@@ -1,3 +1,5 @@
+//! Compiled only under `#[cfg(test)]` (the parent declares this module so).
+//!
 //! Step generation: hand cases and the random-motion proof of the bound (issue 7).
 //!
 //! The property tests build random trapezoids and random cubics (with reversals, wiggles
