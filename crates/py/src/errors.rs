@@ -13,3 +13,12 @@ pub fn model_error(e: ModelError) -> PyErr {
 pub fn value_error(msg: impl Into<String>) -> PyErr {
     PyValueError::new_err(msg.into())
 }
+
+/// A `ValueError` unless `x` is finite.
+pub fn check_finite(x: f64, name: &str) -> pyo3::PyResult<()> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(value_error(format!("{name} must be finite, got {x}")))
+    }
+}

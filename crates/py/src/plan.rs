@@ -14,7 +14,7 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::errors::value_error;
+use crate::errors::{check_finite, value_error};
 
 create_exception!(
     _core,
@@ -127,14 +127,6 @@ fn yang_params_error(e: PlanError) -> PyErr {
         value_error(format!("invalid Yang parameters: {e} ({rule})"))
     } else {
         value_error(format!("invalid Yang parameter {sym}: {e} ({rule})"))
-    }
-}
-
-fn check_finite(x: f64, name: &str) -> PyResult<()> {
-    if x.is_finite() {
-        Ok(())
-    } else {
-        Err(value_error(format!("{name} must be finite, got {x}")))
     }
 }
 

@@ -21,7 +21,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::errors::value_error;
+use crate::errors::{check_finite, value_error};
 
 /// Largest criteria matrix accepted by `fuzzy_decide` (entries).
 const MAX_CRITERIA: usize = 10_000_000;
@@ -48,14 +48,6 @@ fn strike_error(py: Python<'_>, e: StrikeError) -> PyErr {
     match e {
         StrikeError::Infeasible(reason) => infeasible(py, reason),
         other => value_error(other.to_string()),
-    }
-}
-
-fn check_finite(x: f64, name: &str) -> PyResult<()> {
-    if x.is_finite() {
-        Ok(())
-    } else {
-        Err(value_error(format!("{name} must be finite, got {x}")))
     }
 }
 

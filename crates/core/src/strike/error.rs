@@ -38,6 +38,19 @@ pub(crate) fn check_finite<T: crate::math::Real>(
     }
 }
 
+/// Refuses NaN, infinite and non-positive scalars.
+pub(crate) fn check_positive<T: crate::math::Real>(
+    x: T,
+    name: &'static str,
+) -> Result<(), StrikeError> {
+    check_finite(x, name)?;
+    if x > T::zero() {
+        Ok(())
+    } else {
+        Err(StrikeError::InvalidInput(name))
+    }
+}
+
 /// Refuses NaN, infinite and non-finite vector components.
 pub(crate) fn check_finite3<T: crate::math::Real>(
     v: &crate::math::Vec3<T>,

@@ -16,7 +16,7 @@
 //! Frame-agnostic with z up and the table surface at z = 0: the ball's centre touches down at
 //! z = ball radius. The net is a plane of constant y ([`NetSpec`], default: table frame T).
 
-use super::error::{StrikeError, check_finite, check_finite3};
+use super::error::{StrikeError, check_finite, check_finite3, check_positive};
 use crate::math::{Real, Vec2, Vec3, lit};
 use nalgebra::{Matrix3, SMatrix, SVector};
 
@@ -987,17 +987,9 @@ impl<T: Real> ExactOptions<T> {
         if let Some(v) = &self.initial_velocity {
             check_finite3(v, "initial velocity is NaN or infinite")?;
         }
-        let positive = |x: T, name| {
-            check_finite(x, name)?;
-            if x > T::zero() {
-                Ok(())
-            } else {
-                Err(StrikeError::InvalidInput(name))
-            }
-        };
-        positive(self.position_tol_m, "position_tol_m must be finite and > 0")?;
-        positive(self.speed_tol_rel, "speed_tol_rel must be finite and > 0")?;
-        positive(self.max_speed_mps, "max_speed_mps must be finite and > 0")
+        check_positive(self.position_tol_m, "position_tol_m must be finite and > 0")?;
+        check_positive(self.speed_tol_rel, "speed_tol_rel must be finite and > 0")?;
+        check_positive(self.max_speed_mps, "max_speed_mps must be finite and > 0")
     }
 }
 

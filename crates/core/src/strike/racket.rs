@@ -31,7 +31,7 @@
 //! `seed-notes.md`): for a horizontal mirror hit of a ball travelling at θ_xy into the
 //! direction θ_d, `S = (θ_xy + θ_d)/2`.
 
-use super::error::{StrikeError, check_finite, check_finite3};
+use super::error::{StrikeError, check_finite, check_finite3, check_positive};
 use crate::math::{Real, Vec3, lit};
 use nalgebra::Unit;
 
@@ -93,26 +93,18 @@ impl<T: Real> PaddleLimits<T> {
 
     /// Refuses NaN, infinite or non-positive limits.
     pub fn validate(&self) -> Result<(), StrikeError> {
-        let positive = |x: T, name| {
-            check_finite(x, name)?;
-            if x > T::zero() {
-                Ok(())
-            } else {
-                Err(StrikeError::InvalidInput(name))
-            }
-        };
-        positive(self.yaw_max_rad, "paddle yaw limit must be finite and > 0")?;
-        positive(
+        check_positive(self.yaw_max_rad, "paddle yaw limit must be finite and > 0")?;
+        check_positive(
             self.pitch_max_rad,
             "paddle pitch limit must be finite and > 0",
         )?;
-        positive(
+        check_positive(
             self.speed_max_mps,
             "paddle speed limit must be finite and > 0",
         )?;
         let a = &self.axis_speed_max_mps;
         for x in [a.x, a.y, a.z] {
-            positive(x, "paddle axis speed limit must be finite and > 0")?;
+            check_positive(x, "paddle axis speed limit must be finite and > 0")?;
         }
         Ok(())
     }
