@@ -13,13 +13,12 @@
 //! return) and ignores the travel; the bench also counts how often it met t_hit and how often
 //! its trajectory left the travel.
 //!
-//! C++ Ruckig (the `ruckig` crate, 0.19, built through cxx): its Rust wrapper has no
-//! `minimum_duration` (nor any other way to state "arrive at t_hit"), so it cannot solve the
-//! problem above. The bench therefore also times the **time-optimal** variant of the same
-//! problem (no minimum duration, otherwise identical) for C++ Ruckig and rsruckig, next to
-//! `plan_strike` asked for its earliest feasible strike time (full plan: approach,
-//! follow-through, return). The wrapper copies every input vector into the C++ object on each
-//! `calculate` (11 `std::vector` allocations), which is counted in its time.
+//! C++ Ruckig, on the same problem (`minimum_duration = t_hit`): the `ruckig` crate's own
+//! wrapper has no `minimum_duration` setter, so `benches/ruckig_cpp` (a bench-only shim)
+//! calls the same C++ library as `ruckig::Ruckig<5>` (compile-time DOFs, no allocation per
+//! call), the form a C++ user writes. The time-optimal variant (no minimum duration) is
+//! timed too, for C++, rsruckig and `plan_strike` at its own earliest strike time, as a
+//! cross-check of the durations.
 use criterion::{Criterion, criterion_group, criterion_main};
 use pingpong::core::math::{Real, lit};
 use pingpong::core::motion::AxisState;
@@ -27,7 +26,7 @@ use pingpong::core::plan::{
     AXES, GantryLimits, PlanError, StrikeInput, StrikeTrajectory, plan_strike, plan_strike_into,
 };
 use rsruckig::prelude::*;
-use ruckig as cpp;
+use ruckig_cpp_bench::{CppRuckig, Problem};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -161,21 +160,21 @@ fn at_earliest(r: &StrikeInput<f64>, limits: &GantryLimits<f64>) -> Option<Strik
     }
 }
 
-/// The C++ Ruckig input of the time-optimal variant (no minimum duration: not settable).
-fn cpp_input(r: &StrikeInput<f64>, limits: &GantryLimits<f64>) -> cpp::InputParameter {
-    let mut input = cpp::InputParameter::new(AXES);
+/// The C++ Ruckig problem equivalent to a strike request's approach (as `ruckig_input`).
+fn cpp_problem(r: &StrikeInput<f64>, limits: &GantryLimits<f64>, min_duration: bool) -> Problem {
+    let mut p = Problem {
+        minimum_duration_s: min_duration.then_some(r.t_hit_s),
+        ..Problem::default()
+    };
     for (d, lim) in limits.axes.iter().enumerate() {
-        input.current_position[d] = r.current[d].pos;
-        input.current_velocity[d] = r.current[d].vel;
-        input.current_acceleration[d] = 0.0;
-        input.target_position[d] = r.strike_pose[d];
-        input.target_velocity[d] = r.strike_velocity[d];
-        input.target_acceleration[d] = 0.0;
-        input.max_velocity[d] = lim.vel_max;
-        input.max_acceleration[d] = lim.acc_max;
-        input.max_jerk[d] = f64::INFINITY;
+        p.current[0][d] = r.current[d].pos;
+        p.current[1][d] = r.current[d].vel;
+        p.target[0][d] = r.strike_pose[d];
+        p.target[1][d] = r.strike_velocity[d];
+        p.vel_max[d] = lim.vel_max;
+        p.acc_max[d] = lim.acc_max;
     }
-    input
+    p
 }
 
 /// Min over 15 runs of the mean of 32 calls of `f`, ns.
@@ -212,8 +211,7 @@ struct TimeOptimal {
 
 fn time_optimal_per_request(set: &[StrikeInput<f64>]) -> TimeOptimal {
     let limits = GantryLimits::<f64>::default();
-    let mut cpp_otg = cpp::Ruckig::new_direct(AXES, 0.001);
-    let mut cpp_traj = cpp::Trajectory::new_direct(AXES);
+    let mut cpp = CppRuckig::new();
     let mut otg = Ruckig::<AXES, IgnoreErrorHandler>::new(None, 0.001);
     let mut traj = Trajectory::new(None);
     let (mut tc, mut tr, mut to) = (Vec::new(), Vec::new(), Vec::new());
@@ -223,21 +221,18 @@ fn time_optimal_per_request(set: &[StrikeInput<f64>]) -> TimeOptimal {
             refused += 1;
             continue;
         };
-        let mut ci = cpp_input(r, &limits);
+        cpp.set(&cpp_problem(r, &limits, false));
         let mut ri = ruckig_input(r, &limits);
         ri.minimum_duration = None;
-        let ok_c = cpp_otg.calculate(&mut ci, &mut cpp_traj);
-        if !matches!(ok_c, cpp::Result::Working | cpp::Result::Finished)
-            || otg.calculate(&ri, &mut traj).is_err()
-        {
+        let (Ok(dc), Ok(_)) = (cpp.calculate(), otg.calculate(&ri, &mut traj)) else {
             refused += 1;
             continue;
-        }
-        let (dc, dr) = (cpp_traj.get_duration(), traj.get_duration());
+        };
+        let dr = traj.get_duration();
         cpp_vs_rs = cpp_vs_rs.max((dc - dr).abs());
         ruckig_vs_ours = ruckig_vs_ours.max((dc - early.t_hit_s).abs());
         tc.push(best_of(|| {
-            let _ = black_box(cpp_otg.calculate(black_box(&mut ci), &mut cpp_traj));
+            let _ = black_box(black_box(&mut cpp).calculate());
         }));
         tr.push(best_of(|| {
             let _ = black_box(otg.calculate(black_box(&ri), &mut traj));
@@ -311,6 +306,40 @@ fn ruckig_per_request(set: &[StrikeInput<f64>]) -> (f64, f64, usize, usize, usiz
     (median, worst, met, left, refused)
 }
 
+/// C++ Ruckig (`Ruckig<5>`, `minimum_duration = t_hit`) per request, as `ruckig_per_request`.
+fn cpp_per_request(set: &[StrikeInput<f64>]) -> (f64, f64, usize, usize, usize) {
+    let limits = GantryLimits::<f64>::default();
+    let mut cpp = CppRuckig::new();
+    let (mut met, mut left, mut refused) = (0, 0, 0);
+    let mut times = Vec::with_capacity(set.len());
+    for r in set {
+        cpp.set(&cpp_problem(r, &limits, true));
+        let Ok(duration) = cpp.calculate() else {
+            refused += 1;
+            continue;
+        };
+        if (duration - r.t_hit_s).abs() < 1e-6 {
+            met += 1;
+            let outside = (0..=(duration * 1000.0) as usize).any(|k| {
+                let pos = cpp.position_at(k as f64 * 1e-3);
+                limits
+                    .axes
+                    .iter()
+                    .zip(pos)
+                    .any(|(lim, p)| !lim.contains(p, 1e-9))
+            });
+            if outside {
+                left += 1;
+            }
+        }
+        times.push(best_of(|| {
+            let _ = black_box(black_box(&mut cpp).calculate());
+        }));
+    }
+    let (median, worst) = median_worst(times);
+    (median, worst, met, left, refused)
+}
+
 fn bench(c: &mut Criterion) {
     let (ok, late) = request_sets(1000);
     for (name, set) in [("feasible", &ok), ("time-infeasible", &late)] {
@@ -330,6 +359,14 @@ fn bench(c: &mut Criterion) {
          median ratio rsruckig / plan_strike = {:.1}",
         ok.len(),
         rm / ours
+    );
+    let (cm, cw, met, left, refused) = cpp_per_request(&ok);
+    println!(
+        "C++ ruckig (Ruckig<5>) same {} requests (approach only, 2nd order, minimum_duration = \
+         t_hit): median {cm:.0} ns, worst {cw:.0} ns; met t_hit {met}, of those left the travel \
+         {left}, refused {refused}; median ratio C++ / plan_strike = {:.1}",
+        ok.len(),
+        cm / ours
     );
     let t = time_optimal_per_request(&ok);
     println!(
@@ -386,13 +423,21 @@ fn bench(c: &mut Criterion) {
             let _ = otg.calculate(black_box(&ruckig_set[k]), &mut rtraj);
         })
     });
-    let mut cpp_set: Vec<cpp::InputParameter> = ok.iter().map(|r| cpp_input(r, &l64)).collect();
-    let mut cpp_otg = cpp::Ruckig::new_direct(AXES, 0.001);
-    let mut cpp_traj = cpp::Trajectory::new_direct(AXES);
+    let cpp_same: Vec<Problem> = ok.iter().map(|r| cpp_problem(r, &l64, true)).collect();
+    let mut cpp = CppRuckig::new();
+    c.bench_function("ruckig_cpp_same_requests_f64", |b| {
+        b.iter(|| {
+            k = (k + 1) % cpp_same.len();
+            cpp.set(black_box(&cpp_same[k]));
+            let _ = cpp.calculate();
+        })
+    });
+    let cpp_optimal: Vec<Problem> = ok.iter().map(|r| cpp_problem(r, &l64, false)).collect();
     c.bench_function("ruckig_cpp_time_optimal_f64", |b| {
         b.iter(|| {
-            k = (k + 1) % cpp_set.len();
-            let _ = cpp_otg.calculate(black_box(&mut cpp_set[k]), &mut cpp_traj);
+            k = (k + 1) % cpp_optimal.len();
+            cpp.set(black_box(&cpp_optimal[k]));
+            let _ = cpp.calculate();
         })
     });
     let rs_optimal: Vec<InputParameter<AXES>> = ruckig_set
