@@ -105,26 +105,23 @@ fn request_sets(n: usize) -> (Vec<StrikeInput<f64>>, Vec<StrikeInput<f64>>) {
     (ok, late)
 }
 
-/// Per-request time, ns: min over 15 runs of the mean of 32 calls; returns (median, worst).
-fn per_request<T: Real>(set: &[StrikeInput<f64>]) -> (f64, f64) {
+/// Per-request time, ns: min over 15 runs of the mean of 32 calls; returns (median, worst)
+/// of `plan_strike_into` (into one trajectory reused across calls, as Ruckig's
+/// `calculate(input, trajectory)`) and of `plan_strike` (returns a new trajectory by value).
+fn per_request<T: Real>(set: &[StrikeInput<f64>]) -> ((f64, f64), (f64, f64)) {
     let limits = GantryLimits::<T>::default();
-    let mut times: Vec<f64> = set
-        .iter()
-        .map(|r| {
-            let input = cast::<T>(r);
-            (0..15)
-                .map(|_| {
-                    let t0 = Instant::now();
-                    for _ in 0..32 {
-                        let _ = black_box(plan_strike(black_box(&input), &limits));
-                    }
-                    t0.elapsed().as_nanos() as f64 / 32.0
-                })
-                .fold(f64::INFINITY, f64::min)
-        })
-        .collect();
-    times.sort_by(f64::total_cmp);
-    (times[times.len() / 2], times[times.len() - 1])
+    let mut out = StrikeTrajectory::<T>::default();
+    let (mut into, mut by_value) = (Vec::new(), Vec::new());
+    for r in set {
+        let input = cast::<T>(r);
+        into.push(best_of(|| {
+            let _ = black_box(plan_strike_into(black_box(&input), &limits, &mut out));
+        }));
+        by_value.push(best_of(|| {
+            let _ = black_box(plan_strike(black_box(&input), &limits));
+        }));
+    }
+    (median_worst(into), median_worst(by_value))
 }
 
 /// The Ruckig input equivalent to a strike request's approach.
@@ -343,20 +340,24 @@ fn cpp_per_request(set: &[StrikeInput<f64>]) -> (f64, f64, usize, usize, usize) 
 fn bench(c: &mut Criterion) {
     let (ok, late) = request_sets(1000);
     for (name, set) in [("feasible", &ok), ("time-infeasible", &late)] {
-        let (m64, w64) = per_request::<f64>(set);
-        let (m32, w32) = per_request::<f32>(set);
+        let ((i64m, i64w), (v64m, v64w)) = per_request::<f64>(set);
+        let ((i32m, i32w), (v32m, v32w)) = per_request::<f32>(set);
         println!(
-            "plan_strike {name} ({} requests): f64 median {m64:.0} ns, worst {w64:.0} ns; \
-             f32 median {m32:.0} ns, worst {w32:.0} ns",
+            "plan_strike_into {name} ({} requests): f64 median {i64m:.0} ns, worst {i64w:.0} ns; \
+             f32 median {i32m:.0} ns, worst {i32w:.0} ns",
             set.len()
         );
+        println!(
+            "plan_strike (by value) {name}: f64 median {v64m:.0} ns, worst {v64w:.0} ns; \
+             f32 median {v32m:.0} ns, worst {v32w:.0} ns"
+        );
     }
-    let (ours, _) = per_request::<f64>(&ok);
+    let ((ours, _), _) = per_request::<f64>(&ok);
     let (rm, rw, met, left, refused) = ruckig_per_request(&ok);
     println!(
         "rsruckig same {} requests (approach only, 2nd order): median {rm:.0} ns, worst {rw:.0} ns; \
          met t_hit {met}, of those left the travel {left}, refused {refused}; \
-         median ratio rsruckig / plan_strike = {:.1}",
+         median ratio rsruckig / plan_strike_into = {:.1}",
         ok.len(),
         rm / ours
     );
@@ -364,7 +365,7 @@ fn bench(c: &mut Criterion) {
     println!(
         "C++ ruckig (Ruckig<5>) same {} requests (approach only, 2nd order, minimum_duration = \
          t_hit): median {cm:.0} ns, worst {cw:.0} ns; met t_hit {met}, of those left the travel \
-         {left}, refused {refused}; median ratio C++ / plan_strike = {:.1}",
+         {left}, refused {refused}; median ratio C++ / plan_strike_into = {:.1}",
         ok.len(),
         cm / ours
     );

@@ -3,7 +3,7 @@
 //! updates (f64) on copies of the tracked estimator, and N predictions to the strike plane.
 //! The difference between two runs with different N divided by the difference in N gives
 //! the instructions of one update plus one prediction; `update`/`predict` alone with a
-//! second argument.
+//! second argument; `plan` times N strike plans.
 use pingpong::core::ball::BallModel;
 use pingpong::core::estimate::{Estimator, EstimatorParams, Observation};
 use pingpong::core::math::Vec3;
@@ -29,6 +29,24 @@ fn main() {
             let _ = black_box(pingpong::core::control::replay::replay(
                 cfg, frames, 1000, &mut sink,
             ));
+        }
+        return;
+    }
+    if what == "plan" {
+        // The strike planner (f64), n times on one moving request.
+        use pingpong::core::motion::AxisState;
+        use pingpong::core::plan::{GantryLimits, StrikeInput, StrikeTrajectory, plan_strike_into};
+        let s = |pos, vel| AxisState { pos, vel, acc: 0.0 };
+        let input = StrikeInput::new(
+            [s(-0.2, 1.0), s(0.4, -0.5), s(0.3, 0.2), s(0.1, 0.0), s(0.0, 0.0)],
+            [0.35, 0.45, 0.28, 0.3, -0.2],
+            [1.2, 2.0, 0.3, 0.0, 0.0],
+            0.35,
+        );
+        let limits = GantryLimits::<f64>::default();
+        let mut out = StrikeTrajectory::default();
+        for _ in 0..n {
+            let _ = black_box(plan_strike_into(black_box(&input), &limits, &mut out));
         }
         return;
     }

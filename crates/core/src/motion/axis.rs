@@ -76,6 +76,18 @@ impl<T: Real, const N: usize> AxisTrajectory<T, N> {
         Ok(())
     }
 
+    /// Appends a piece that the caller built to start where the last one ends, with a
+    /// finite, non-negative duration (the planners, which build their profiles end to end
+    /// from validated input): only the capacity is checked. Their tests check the
+    /// contiguity after the fact.
+    #[inline]
+    pub(crate) fn push_joined(&mut self, p: Piece<T>) -> Result<(), MotionError> {
+        let slot = self.pieces.get_mut(self.len).ok_or(MotionError::Capacity)?;
+        *slot = p;
+        self.len += 1;
+        Ok(())
+    }
+
     /// Removes every piece.
     pub fn clear(&mut self) {
         self.len = 0;

@@ -35,7 +35,7 @@ pub(crate) enum AxisFail {
 }
 
 /// The three phases of an approach: `(duration, acceleration)` each.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub(crate) struct Approach<T: Real> {
     /// Cruise velocity.
     pub vc: T,

@@ -11,6 +11,7 @@
 
 mod axis_profile;
 mod error;
+mod jerk_profile;
 mod limits;
 mod path;
 mod strike_plan;

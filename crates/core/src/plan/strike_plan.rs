@@ -307,8 +307,19 @@ fn axis_requests<T: Real>(
         if v1.abs() > lim.vel_max + tol_v {
             return Err(PlanError::Infeasible(msg(&MSG_SPEED, i)));
         }
-        let clamp_p = |x: T| x.max(lim.min).min(lim.max);
-        let clamp_v = |x: T| x.max(-lim.vel_max).min(lim.vel_max);
+        // (Finite values: plain comparisons, no NaN handling needed.)
+        let clamp = |x: T, lo: T, hi: T| {
+            if x < lo {
+                lo
+            } else if x > hi {
+                hi
+            } else {
+                x
+            }
+        };
+        let clamp_p = |x: T| clamp(x, lim.min, lim.max);
+        let clamp_v = |x: T| clamp(x, -lim.vel_max, lim.vel_max);
+
         *r = AxisRequest {
             p0: clamp_p(cur.pos),
             v0: clamp_v(cur.vel),
@@ -328,19 +339,14 @@ fn axis_requests<T: Real>(
     Ok(out)
 }
 
-/// Every axis's approach at strike time `t`, or the first axis that fails and why.
+/// Every axis's approach at strike time `t` into `out`, or the first axis that fails and
+/// why.
 fn approaches<T: Real>(
     reqs: &[AxisRequest<T>; AXES],
     limits: &GantryLimits<T>,
     t: T,
-) -> Result<[axis_profile::Approach<T>; AXES], (usize, AxisFail)> {
-    let zero = axis_profile::Approach {
-        vc: T::zero(),
-        first: (T::zero(), T::zero()),
-        cruise: T::zero(),
-        last: (T::zero(), T::zero()),
-    };
-    let mut out = [zero; AXES];
+    out: &mut [axis_profile::Approach<T>; AXES],
+) -> Result<(), (usize, AxisFail)> {
     for (i, ((o, r), lim)) in out
         .iter_mut()
         .zip(reqs.iter())
@@ -349,7 +355,7 @@ fn approaches<T: Real>(
     {
         *o = axis_profile::approach(r.p0, r.v0, r.p1, r.v1, t, lim).map_err(|f| (i, f))?;
     }
-    Ok(out)
+    Ok(())
 }
 
 /// The earliest strike time after `t_req` at which every axis succeeds, if any.
@@ -361,6 +367,7 @@ fn earliest_time<T: Real>(
     let max_t = lit::<T>(MAX_TIME_S);
     let pad = lit::<T>(2.0) * eps::<T>();
     let mut best: Option<T> = None;
+    let mut scratch = [axis_profile::Approach::default(); AXES];
     for (r, lim) in reqs.iter().zip(limits.axes.iter()) {
         for c in axis_profile::window_starts(r.p0, r.v0, r.p1, r.v1, lim) {
             if !(c > t_req && c <= max_t) || best.is_some_and(|b| c >= b) {
@@ -368,7 +375,7 @@ fn earliest_time<T: Real>(
             }
             // The window opens at `c` up to rounding: try it, then just after it.
             for candidate in [c, c + pad * (T::one() + c)] {
-                if approaches(reqs, limits, candidate).is_ok() {
+                if approaches(reqs, limits, candidate, &mut scratch).is_ok() {
                     best = Some(candidate);
                     break;
                 }
@@ -380,6 +387,7 @@ fn earliest_time<T: Real>(
 
 /// Appends a constant-acceleration piece of `duration` (skipped when 0) and advances
 /// the running state and time.
+#[inline]
 fn push_phase<T: Real>(
     traj: &mut AxisTrajectory<T, STRIKE_PIECES>,
     state: &mut AxisState<T>,
@@ -395,11 +403,15 @@ fn push_phase<T: Real>(
         vel: state.vel,
         acc,
     };
-    let piece = Piece::from_state(*t, duration, start, T::zero());
-    traj.push(piece)
+    // Contiguous by construction (`t` is the previous piece's end), finite (validated
+    // input, positive limits).
+    traj.push_joined(Piece::from_state(*t, duration, start, T::zero()))
         .map_err(|_| PlanError::Infeasible("piece capacity of the strike trajectory"))?;
-    *state = piece.end();
-    *t = piece.t1_s();
+    let half = lit::<T>(0.5);
+    state.pos = state.pos + duration * (state.vel + half * acc * duration);
+    state.vel = state.vel + acc * duration;
+    state.acc = acc;
+    *t = *t + duration;
     Ok(())
 }
 
@@ -477,8 +489,9 @@ pub fn plan_strike_into<T: Real>(
     }
     let reqs = axis_requests(input, limits)?;
     let t_hit = input.t_hit_s;
-    let apps = match approaches(&reqs, limits, t_hit) {
-        Ok(a) => a,
+    let mut apps = [axis_profile::Approach::default(); AXES];
+    match approaches(&reqs, limits, t_hit, &mut apps) {
+        Ok(()) => {}
         Err((axis, fail)) => {
             let reason = fail_msg(fail, axis);
             return Err(match earliest_time(&reqs, limits, t_hit) {

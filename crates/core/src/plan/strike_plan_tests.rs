@@ -2,26 +2,27 @@
 //!
 //! Tests of the strike planner: hand cases, ≥ 10⁵ random feasible requests (f64) plus a
 //! f32 run, infeasible requests and their earliest time, and an independent check that
-//! requests reachable by construction are never refused.
+//! requests reachable by construction are never refused. The helpers marked `pub(super)` are
+//! shared with `strike_plan_jerk_tests.rs`.
 
 use super::*;
 use crate::math::to_f64;
 
 /// xorshift64* — a tiny deterministic PRNG.
-struct Rng(u64);
+pub(super) struct Rng(pub(super) u64);
 
 impl Rng {
-    fn next_u64(&mut self) -> u64 {
+    pub(super) fn next_u64(&mut self) -> u64 {
         self.0 ^= self.0 >> 12;
         self.0 ^= self.0 << 25;
         self.0 ^= self.0 >> 27;
         self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
     }
     /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
+    pub(super) fn unit(&mut self) -> f64 {
         (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
     }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+    pub(super) fn range(&mut self, lo: f64, hi: f64) -> f64 {
         lo + (hi - lo) * self.unit()
     }
 }
@@ -76,7 +77,7 @@ fn random_request(rng: &mut Rng, limits: &GantryLimits<f64>) -> StrikeInput<f64>
     StrikeInput::new(current, pose, vel, rng.range(0.2, 0.8)).with_follow_through_s(tf)
 }
 
-fn cast_input<T: Real>(i: &StrikeInput<f64>) -> StrikeInput<T> {
+pub(super) fn cast_input<T: Real>(i: &StrikeInput<f64>) -> StrikeInput<T> {
     StrikeInput {
         current: i.current.map(|s| AxisState {
             pos: lit(s.pos),
@@ -91,7 +92,7 @@ fn cast_input<T: Real>(i: &StrikeInput<f64>) -> StrikeInput<T> {
     }
 }
 
-fn cast_limits<T: Real>(l: &GantryLimits<f64>) -> GantryLimits<T> {
+pub(super) fn cast_limits<T: Real>(l: &GantryLimits<f64>) -> GantryLimits<T> {
     GantryLimits {
         axes: l.axes.map(|a| AxisLimits {
             min: lit(a.min),
@@ -104,7 +105,7 @@ fn cast_limits<T: Real>(l: &GantryLimits<f64>) -> GantryLimits<T> {
 }
 
 /// Tolerances of the checks: (position / time rounding, relative).
-fn tols<T: Real>() -> (f64, f64) {
+pub(super) fn tols<T: Real>() -> (f64, f64) {
     if to_f64(T::default_epsilon()) < 1e-10 {
         (1e-9, 1e-9)
     } else {
@@ -114,15 +115,15 @@ fn tols<T: Real>() -> (f64, f64) {
 
 /// The largest position error (m or rad) and relative velocity error at t_hit seen.
 #[derive(Default, Debug)]
-struct Stats {
-    pos_err: f64,
-    vel_err: f64,
-    samples: u64,
+pub(super) struct Stats {
+    pub(super) pos_err: f64,
+    pub(super) vel_err: f64,
+    pub(super) samples: u64,
 }
 
 /// Every check on one successful plan: hit, limits by piece extrema and (if `sample`) by
 /// 1 ms sampling, continuity, no NaN, start and end states.
-fn check_plan<T: Real>(
+pub(super) fn check_plan<T: Real>(
     traj: &StrikeTrajectory<T>,
     input: &StrikeInput<f64>,
     limits: &GantryLimits<f64>,
@@ -638,8 +639,9 @@ fn invalid_inputs_are_typed_errors() {
         plan_strike(&bad, &limits),
         Err(PlanError::InvalidInput(_))
     ));
+    // Jerk limits are planned (strike_plan_jerk_tests.rs), not refused.
     let jerk = limits.with_jerk_max([Some(1000.0); AXES]);
-    assert!(matches!(
+    assert!(!matches!(
         plan_strike(&ok, &jerk),
         Err(PlanError::OutOfRange(_))
     ));
@@ -655,8 +657,8 @@ fn trajectory_is_small_and_copy() {
     fn is_copy<C: Copy>() {}
     is_copy::<StrikeTrajectory<f32>>();
     is_copy::<StrikeTrajectory<f64>>();
-    // 5 axes × 8 pieces × 6 scalars (+ lengths, times).
-    assert!(core::mem::size_of::<StrikeTrajectory<f32>>() < 1100);
+    // 5 axes × 18 pieces × 6 scalars (+ lengths, times).
+    assert!(core::mem::size_of::<StrikeTrajectory<f32>>() < 2300);
 }
 
 #[test]

@@ -1,0 +1,592 @@
+//! One axis, jerk-limited: the closed forms and the solver of the strike planner for an
+//! axis with `jerk_max = Some(j)`.
+//!
+//! The profile family is Ruckig's idea of building a time-fixed profile from time-optimal
+//! pieces (Berscheid & Kröger 2021, "Jerk-limited real-time trajectory generation with
+//! arbitrary target states"), specialised to a target with zero acceleration:
+//!
+//! - [`change`]: the time-optimal jerk-limited velocity change `(v0, a0) → (v1, 0)` with
+//!   `|a| <= acc_max`, `|j| <= jerk_max` — a triangular or trapezoidal acceleration pulse
+//!   (≤ 3 constant-jerk phases), including the case where `a0` overshoots `v1` and the
+//!   acceleration must reverse;
+//! - [`approach`]: from `(p0, v0, a0)` to `(p1, v1, 0)` in exactly `t` — change to a cruise
+//!   velocity `vc`, cruise, change to `v1` (≤ 7 phases). With `g(vc) = t1 + t3` the time of
+//!   the two changes, the domain `{vc : g(vc) <= t, |vc| <= vel_max}` is one or two
+//!   intervals (`g` decreases below `min(vs, v1)`, increases above `max(vs, v1)`, `vs` the
+//!   velocity at which `a0` settles, and is concave between, as a sum of square roots of
+//!   affine functions and linear parts), found by bounded bisection; on each, the covered
+//!   distance `f(vc) = vc·t − A1 − A3` is non-decreasing (`df/dvc >= t − g`), and
+//!   `f(vc) = p1 − p0` is solved by bounded bisection;
+//! - [`rest_to_rest`]: the time-optimal move between two points at rest (≤ 7 phases, closed
+//!   form: the peak velocity is `vel_max`, `cbrt(d² j / 4)` or the root of a quadratic).
+//!
+//! Travel: the position extrema of every phase (the zeros of its quadratic velocity) are
+//! checked against `[min, max]`. Unlike the acceleration-limited case this is a check of
+//! the chosen profile, not a proof that no other profile fits (see `docs/planning.md` for
+//! the measured refusal rate of reachable requests).
+//!
+//! Every loop is bounded by [`MAX_ITER`] iterations.
+
+use super::axis_profile::{AxisFail, tol_pos};
+use super::limits::AxisLimits;
+use crate::math::{Real, lit};
+
+/// Iteration cap of every bisection.
+pub(crate) const MAX_ITER: usize = 100;
+
+/// One constant-jerk phase.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Phase<T: Real> {
+    /// Duration, s (>= 0).
+    pub dur: T,
+    /// Jerk during the phase.
+    pub jerk: T,
+}
+
+/// A time-optimal jerk-limited velocity change to a state with zero acceleration: jerk
+/// `dir · j` (raise the acceleration to `dir · peak`), hold, jerk `−dir · j` back to 0.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Change<T: Real> {
+    /// The three phases (some may have zero duration).
+    pub phases: [Phase<T>; 3],
+    /// Peak acceleration magnitude of the pulse (0 when there is none).
+    pub peak: T,
+    /// `+1` when the pulse is positive, `−1` when negative.
+    pub dir: T,
+    /// The target velocity.
+    pub v_to: T,
+}
+
+impl<T: Real> Change<T> {
+    /// Total duration, s.
+    #[inline]
+    pub fn duration(&self) -> T {
+        self.phases.iter().fold(T::zero(), |acc, ph| acc + ph.dur)
+    }
+
+    /// Displacement of the change when started in `(v0, a0)`.
+    #[inline]
+    pub fn displacement(&self, v0: T, a0: T) -> T {
+        let half = lit::<T>(0.5);
+        let sixth = lit::<T>(1.0 / 6.0);
+        let (mut x, mut v, mut a) = (T::zero(), v0, a0);
+        for ph in &self.phases {
+            let tau = ph.dur;
+            x += tau * (v + tau * (half * a + tau * sixth * ph.jerk));
+            v += tau * (a + half * ph.jerk * tau);
+            a += ph.jerk * tau;
+        }
+        x
+    }
+}
+
+/// The velocity reached when the acceleration `a0` is brought to 0 at full jerk.
+#[inline]
+pub(crate) fn settle_velocity<T: Real>(v0: T, a0: T, jerk: T) -> T {
+    v0 + a0 * a0.abs() / (lit::<T>(2.0) * jerk)
+}
+
+/// The time-optimal change `(v0, a0) → (v1, 0)` with `|a| <= acc`, `|j| <= jerk`
+/// (`|a0| <= acc` is the caller's). The velocity between the ends stays in the hull of
+/// `v0`, `v1` and [`settle_velocity`]`(v0, a0)`.
+#[inline]
+pub(crate) fn change<T: Real>(v0: T, a0: T, v1: T, acc: T, jerk: T) -> Change<T> {
+    let half = lit::<T>(0.5);
+    let two = lit::<T>(2.0);
+    let dir = if v1 >= settle_velocity(v0, a0, jerk) {
+        T::one()
+    } else {
+        -T::one()
+    };
+    let a = dir * a0;
+    let dv = dir * (v1 - v0);
+    let mut peak = (jerk * dv + half * a * a).max(T::zero()).sqrt();
+    let mut hold = T::zero();
+    if peak > acc {
+        peak = acc;
+        hold = ((dv - (two * acc * acc - a * a) / (two * jerk)) / acc).max(T::zero());
+    }
+    Change {
+        phases: [
+            Phase {
+                dur: ((peak - a) / jerk).max(T::zero()),
+                jerk: dir * jerk,
+            },
+            Phase {
+                dur: hold,
+                jerk: T::zero(),
+            },
+            Phase {
+                dur: peak / jerk,
+                jerk: -dir * jerk,
+            },
+        ],
+        peak,
+        dir,
+        v_to: v1,
+    }
+}
+
+/// A jerk-limited approach: change to `vc`, cruise, change to the strike velocity.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct JerkApproach<T: Real> {
+    /// Cruise velocity.
+    pub vc: T,
+    /// `(v0, a0) → (vc, 0)`.
+    pub first: Change<T>,
+    /// Cruise duration at `vc`, s.
+    pub cruise: T,
+    /// `(vc, 0) → (v1, 0)`.
+    pub last: Change<T>,
+}
+
+/// Bisection between `f_end` (where `pred` is false) and `t_end` (where it is true), in
+/// either order, to width `tol` or at most [`MAX_ITER`] halvings. Returns `(false side,
+/// true side)`.
+#[inline]
+pub(crate) fn bisect<T: Real>(
+    mut f_end: T,
+    mut t_end: T,
+    tol: T,
+    pred: impl Fn(T) -> bool,
+) -> (T, T) {
+    let half = lit::<T>(0.5);
+    for _ in 0..MAX_ITER {
+        if (t_end - f_end).abs() <= tol {
+            break;
+        }
+        let mid = (f_end + t_end) * half;
+        if mid == f_end || mid == t_end {
+            break;
+        }
+        if pred(mid) {
+            t_end = mid;
+        } else {
+            f_end = mid;
+        }
+    }
+    (f_end, t_end)
+}
+
+/// Velocity resolution of the bisections on `vc`.
+#[inline]
+fn tol_vc<T: Real>(vmax: T) -> T {
+    lit::<T>(4.0) * T::default_epsilon() * (T::one() + vmax)
+}
+
+/// The one or two intervals of cruise velocities whose two changes fit in `t` (to
+/// rounding), within `±vel_max`.
+fn domain<T: Real>(v0: T, a0: T, v1: T, t: T, lim: &AxisLimits<T>, jerk: T) -> [Option<(T, T)>; 2] {
+    let acc = lim.acc_max;
+    let vmax = lim.vel_max;
+    // No tolerance: every cruise velocity of the domain leaves a cruise >= 0 (to rounding),
+    // so that the profile ends at `t` (a tolerance here is an error in the hit, ~v·tol).
+    let tt = t;
+    let tol = tol_vc(vmax);
+    let ok = |x: T| {
+        change(v0, a0, x, acc, jerk).duration() + change(x, T::zero(), v1, acc, jerk).duration()
+            <= tt
+    };
+    let vs = settle_velocity(v0, a0, jerk).max(-vmax).min(vmax);
+    let (lo, hi) = (vs.min(v1), vs.max(v1));
+    let left = || {
+        if ok(-vmax) {
+            -vmax
+        } else {
+            bisect(-vmax, lo, tol, ok).1
+        }
+    };
+    let right = || {
+        if ok(vmax) {
+            vmax
+        } else {
+            bisect(vmax, hi, tol, ok).1
+        }
+    };
+    match (ok(lo), ok(hi)) {
+        (true, true) => {
+            // g is concave on [lo, hi]: find its maximum by the sign of g'. With `p` the
+            // peaks of the two pulses, g' = ±(1/p1 − 1/p3), `+` when vs <= v1 (both pulses
+            // positive on [vs, v1]), `−` otherwise.
+            let rising = vs <= v1;
+            let past = |x: T| {
+                let p1 = change(v0, a0, x, acc, jerk).peak;
+                let p3 = change(x, T::zero(), v1, acc, jerk).peak;
+                if rising { p3 <= p1 } else { p1 <= p3 }
+            };
+            let m = if past(lo) {
+                lo
+            } else if !past(hi) {
+                hi
+            } else {
+                bisect(lo, hi, tol, past).1
+            };
+            if ok(m) {
+                [Some((left(), right())), None]
+            } else {
+                let x1 = bisect(m, lo, tol, ok).1;
+                let x2 = bisect(m, hi, tol, ok).1;
+                [Some((left(), x1)), Some((x2, right()))]
+            }
+        }
+        (true, false) => [Some((left(), bisect(hi, lo, tol, ok).1)), None],
+        (false, true) => [Some((bisect(lo, hi, tol, ok).1, right())), None],
+        (false, false) => [None, None],
+    }
+}
+
+/// `true` when the constant-jerk phase from `(p, v, a)` with jerk `j` for `dur` stays in
+/// `[lo, hi]`: its ends and the zeros of its velocity.
+pub(crate) fn phase_inside<T: Real>(p: T, v: T, a: T, j: T, dur: T, lo: T, hi: T) -> bool {
+    let half = lit::<T>(0.5);
+    let sixth = lit::<T>(1.0 / 6.0);
+    let pos = |s: T| p + s * (v + s * (half * a + s * sixth * j));
+    let inside = |s: T| {
+        if s > T::zero() && s <= dur {
+            let x = pos(s);
+            x >= lo && x <= hi
+        } else {
+            true
+        }
+    };
+    if !(p >= lo && p <= hi && inside(dur)) {
+        return false;
+    }
+    // v + a s + (j/2) s² = 0.
+    let (qa, qb, qc) = (half * j, a, v);
+    if qa == T::zero() {
+        return qb == T::zero() || inside(-qc / qb);
+    }
+    let disc = qb * qb - lit::<T>(4.0) * qa * qc;
+    if disc < T::zero() {
+        return true;
+    }
+    let sq = disc.sqrt();
+    let q = -half * (qb + if qb >= T::zero() { sq } else { -sq });
+    let r1 = q / qa;
+    inside(r1) && (q == T::zero() || inside(qc / q))
+}
+
+/// Walks the phases of `c` from `(p, v, a)`; `false` if one leaves `[lo, hi]`. Advances
+/// the state.
+fn change_inside<T: Real>(c: &Change<T>, st: &mut (T, T, T), lo: T, hi: T) -> bool {
+    let half = lit::<T>(0.5);
+    let sixth = lit::<T>(1.0 / 6.0);
+    for ph in &c.phases {
+        let (p, v, a) = *st;
+        if !phase_inside(p, v, a, ph.jerk, ph.dur, lo, hi) {
+            return false;
+        }
+        let tau = ph.dur;
+        *st = (
+            p + tau * (v + tau * (half * a + tau * sixth * ph.jerk)),
+            v + tau * (a + half * ph.jerk * tau),
+            a + ph.jerk * tau,
+        );
+    }
+    st.1 = c.v_to;
+    st.2 = T::zero();
+    true
+}
+
+/// `true` when the change `c` started in `(p0, v0, a0)` stays within the travel (to the
+/// axis's tolerance).
+pub(crate) fn change_in_travel<T: Real>(
+    c: &Change<T>,
+    p0: T,
+    v0: T,
+    a0: T,
+    lim: &AxisLimits<T>,
+) -> bool {
+    let tol = tol_pos(lim);
+    change_inside(c, &mut (p0, v0, a0), lim.min - tol, lim.max + tol)
+}
+
+/// From `(p0, v0, a0)` to `(p1, v1, 0)` in exactly `t` within the axis's limits and jerk
+/// `jerk` (see the module docs). `|v0|, |v1| <= vel_max`, `|a0| <= acc_max`, `p0, p1` in the
+/// travel and `|settle_velocity(v0, a0)| <= vel_max` are the caller's.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn approach<T: Real>(
+    p0: T,
+    v0: T,
+    a0: T,
+    p1: T,
+    v1: T,
+    t: T,
+    lim: &AxisLimits<T>,
+    jerk: T,
+) -> Result<JerkApproach<T>, AxisFail> {
+    if !(t.is_finite() && t > T::zero()) {
+        return Err(AxisFail::TooShort);
+    }
+    let acc = lim.acc_max;
+    let tol_p = tol_pos(lim);
+    let d = p1 - p0;
+    let build = |vc: T| {
+        let first = change(v0, a0, vc, acc, jerk);
+        let last = change(vc, T::zero(), v1, acc, jerk);
+        let cruise = t - first.duration() - last.duration();
+        let f = first.displacement(v0, a0) + last.displacement(vc, T::zero()) + vc * cruise;
+        (
+            JerkApproach {
+                vc,
+                first,
+                cruise: cruise.max(T::zero()),
+                last,
+            },
+            f,
+        )
+    };
+    let doms = domain(v0, a0, v1, t, lim, jerk);
+    if doms.iter().all(Option::is_none) {
+        return Err(AxisFail::TooShort);
+    }
+    let tol = tol_vc(lim.vel_max);
+    let mut fail = AxisFail::Unreachable;
+    for (a, b) in doms.into_iter().flatten() {
+        let fa = build(a).1;
+        let fb = build(b).1;
+        if !(d >= fa.min(fb) - tol_p && d <= fa.max(fb) + tol_p) {
+            continue;
+        }
+        let up = fb >= fa;
+        let vc = if (d <= fa) == up {
+            a
+        } else if (d >= fb) == up {
+            b
+        } else {
+            let (x0, x1) = bisect(a, b, tol, |x| (build(x).1 >= d) == up);
+            // The end closer to d.
+            if (build(x0).1 - d).abs() <= (build(x1).1 - d).abs() {
+                x0
+            } else {
+                x1
+            }
+        };
+        let (app, _) = build(vc);
+        let lo = lim.min - tol_p;
+        let hi = lim.max + tol_p;
+        let mut st = (p0, v0, a0);
+        if !change_inside(&app.first, &mut st, lo, hi) {
+            fail = AxisFail::CannotStop;
+            continue;
+        }
+        st.0 += app.vc * app.cruise;
+        if !change_inside(&app.last, &mut st, lo, hi) {
+            fail = AxisFail::RunUp;
+            continue;
+        }
+        return Ok(app);
+    }
+    Err(fail)
+}
+
+/// The time-optimal jerk-limited move from rest at `from` to rest at `to`:
+/// `(up, cruise_s, down)`, the change to the peak velocity, the cruise, the change to rest.
+pub(crate) fn rest_to_rest<T: Real>(
+    from: T,
+    to: T,
+    lim: &AxisLimits<T>,
+    jerk: T,
+) -> (Change<T>, T, Change<T>) {
+    let two = lit::<T>(2.0);
+    let four = lit::<T>(4.0);
+    let acc = lim.acc_max;
+    let vmax = lim.vel_max;
+    let d = (to - from).abs();
+    let s = if to >= from { T::one() } else { -T::one() };
+    // Rest to rest with peak vp and no cruise covers vp · t(vp).
+    let t_of = |vp: T| change(T::zero(), T::zero(), vp, acc, jerk).duration();
+    let (vp, cruise) = if vmax * t_of(vmax) <= d {
+        (vmax, (d - vmax * t_of(vmax)) / vmax)
+    } else {
+        let ta = acc / jerk;
+        let vp = if two * acc * ta * ta >= d {
+            (d * d * jerk / four).cbrt()
+        } else {
+            two * d / (ta + (ta * ta + four * d / acc).sqrt())
+        };
+        (vp.min(vmax), T::zero())
+    };
+    let up = change(T::zero(), T::zero(), s * vp, acc, jerk);
+    let down = change(s * vp, T::zero(), T::zero(), acc, jerk);
+    (up, cruise.max(T::zero()), down)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Integrates a change from `(v0, a0)`: end velocity and acceleration, largest |a|,
+    /// extreme velocities.
+    fn run(c: &Change<f64>, v0: f64, a0: f64) -> (f64, f64, f64, f64, f64) {
+        let (mut v, mut a) = (v0, a0);
+        let (mut amax, mut vlo, mut vhi) = (a0.abs(), v0, v0);
+        for ph in &c.phases {
+            assert!(ph.dur >= 0.0);
+            // Velocity extreme inside the phase where a crosses 0.
+            if ph.jerk != 0.0 {
+                let s = -a / ph.jerk;
+                if s > 0.0 && s < ph.dur {
+                    let vx = v + a * s + 0.5 * ph.jerk * s * s;
+                    vlo = vlo.min(vx);
+                    vhi = vhi.max(vx);
+                }
+            }
+            v += a * ph.dur + 0.5 * ph.jerk * ph.dur * ph.dur;
+            a += ph.jerk * ph.dur;
+            amax = amax.max(a.abs());
+            vlo = vlo.min(v);
+            vhi = vhi.max(v);
+        }
+        (v, a, amax, vlo, vhi)
+    }
+
+    #[test]
+    fn change_reaches_its_target_in_every_case() {
+        let (acc, jerk) = (20.0, 500.0);
+        // Triangular, trapezoidal, overshoot (a0 carries past the target), reversal.
+        for (v0, a0, v1) in [
+            (0.0, 0.0, 0.5),
+            (0.0, 0.0, 3.0),
+            (1.0, 15.0, 1.1),
+            (1.0, -20.0, 2.0),
+            (-2.0, 10.0, -2.5),
+            (0.0, 20.0, 0.4),
+            (0.0, 20.0, 0.0),
+        ] {
+            let c = change(v0, a0, v1, acc, jerk);
+            let (v, a, amax, vlo, vhi) = run(&c, v0, a0);
+            assert!(
+                (v - v1).abs() < 1e-12 && a.abs() < 1e-12,
+                "{v0} {a0} {v1}: {v} {a}"
+            );
+            assert!(amax <= acc + 1e-12);
+            let vs = settle_velocity(v0, a0, jerk);
+            let (hl, hh) = (v0.min(v1).min(vs), v0.max(v1).max(vs));
+            assert!(vlo >= hl - 1e-12 && vhi <= hh + 1e-12);
+        }
+        // Time-optimal against a known case: 0 → 3 m/s at 20 m/s², 500 m/s³:
+        // 3/20 + 20/500 = 0.19 s.
+        let c = change(0.0f64, 0.0, 3.0, 20.0, 500.0);
+        assert!((c.duration() - 0.19).abs() < 1e-12);
+        // Triangular: 0 → 0.5: 2 sqrt(0.5/500) s.
+        let c = change(0.0f64, 0.0, 0.5, 20.0, 500.0);
+        assert!((c.duration() - 2.0 * (0.001f64).sqrt()).abs() < 1e-12);
+    }
+
+    fn end_of(p0: f64, v0: f64, a0: f64, app: &JerkApproach<f64>) -> (f64, f64, f64, f64) {
+        let (mut p, mut v, mut a, mut t) = (p0, v0, a0, 0.0);
+        let cruise = [Phase {
+            dur: app.cruise,
+            jerk: 0.0,
+        }];
+        for ph in app
+            .first
+            .phases
+            .iter()
+            .chain(cruise.iter())
+            .chain(app.last.phases.iter())
+        {
+            let s = ph.dur;
+            p += s * (v + s * (0.5 * a + s * ph.jerk / 6.0));
+            v += s * (a + 0.5 * ph.jerk * s);
+            a += ph.jerk * s;
+            t += s;
+        }
+        (p, v, a, t)
+    }
+
+    #[test]
+    fn approach_hits_with_a_start_acceleration() {
+        let lim = AxisLimits::<f64>::new(-10.0, 10.0, 4.0, 20.0);
+        let jerk = 400.0;
+        for (p0, v0, a0, p1, v1, t) in [
+            (0.0, 0.0, 0.0, 1.0, 2.0, 0.8),
+            (0.0, 1.0, 10.0, -0.5, -1.0, 0.9),
+            (0.0, -1.0, -20.0, 0.1, 2.0, 0.9),
+            (0.0, 0.0, 0.0, 2.0, 0.0, 0.9),
+            (0.0, 3.0, 5.0, 0.3, 3.0, 0.8),
+        ] {
+            let app = approach(p0, v0, a0, p1, v1, t, &lim, jerk).expect("feasible");
+            let (p, v, a, tt) = end_of(p0, v0, a0, &app);
+            assert!(
+                (p - p1).abs() < 1e-9 && (v - v1).abs() < 1e-9 && a.abs() < 1e-9,
+                "{p} {v} {a} {app:?}"
+            );
+            assert!((tt - t).abs() < 1e-9 && app.vc.abs() <= 4.0);
+        }
+        assert_eq!(
+            approach(0.0, 0.0, 0.0, 2.0, 0.0, 0.5, &lim, jerk),
+            Err(AxisFail::Unreachable)
+        );
+        assert_eq!(
+            approach(0.0, -2.0, 0.0, 0.0, 2.0, 0.1, &lim, jerk),
+            Err(AxisFail::TooShort)
+        );
+    }
+
+    #[test]
+    fn domain_splits_in_two() {
+        // a0 drives the velocity up to vs = 1.0 + 400/2000 = 1.2 while the target is -2: the
+        // changes towards vs and towards v1 are quick, in between both are long.
+        let lim = AxisLimits::<f64>::new(-10.0, 10.0, 4.0, 20.0);
+        let jerk = 1000.0;
+        let (v0, a0, v1) = (1.0, 20.0, -2.0);
+        let g = |x: f64| {
+            change(v0, a0, x, 20.0, jerk).duration() + change(x, 0.0, v1, 20.0, jerk).duration()
+        };
+        let vs = settle_velocity(v0, a0, jerk);
+        // Take t between max(g(vs), g(v1)) and the interior maximum.
+        let gmax = (0..=1000)
+            .map(|k| g(v1 + (vs - v1) * k as f64 / 1000.0))
+            .fold(0.0, f64::max);
+        let t = 0.5 * (g(vs).max(g(v1)) + gmax);
+        assert!(
+            t > g(vs).max(g(v1)) && t < gmax,
+            "{} {} {gmax}",
+            g(vs),
+            g(v1)
+        );
+        let d = domain(v0, a0, v1, t, &lim, jerk);
+        let (Some((a1, b1)), Some((a2, b2))) = (d[0], d[1]) else {
+            panic!("expected two intervals: {d:?}");
+        };
+        assert!(a1 < b1 && b1 < a2 && a2 < b2, "{d:?}");
+        for x in [a1, b1, a2, b2] {
+            assert!(g(x) <= t + 1e-12);
+        }
+        assert!(g(0.5 * (b1 + a2)) > t);
+    }
+
+    #[test]
+    fn rest_to_rest_is_time_optimal_in_each_regime() {
+        let lim = AxisLimits::<f64>::new(-10.0, 10.0, 4.0, 20.0);
+        let jerk = 500.0;
+        for d in [1e-4, 0.01, 0.1, 1.0, 5.0] {
+            let (up, cruise, down) = rest_to_rest(0.0, d, &lim, jerk);
+            let (v, a, ..) = run(&up, 0.0, 0.0);
+            let x = up.displacement(0.0, 0.0) + v * cruise + down.displacement(v, a);
+            assert!((x - d).abs() < 1e-12, "{d}: {x}");
+            let (v2, a2, ..) = run(&down, v, 0.0);
+            assert!(v2.abs() < 1e-12 && a2.abs() < 1e-12);
+            // Optimal: either at the velocity limit, or no cruise.
+            assert!(cruise == 0.0 || (v - 4.0).abs() < 1e-12);
+        }
+        // 1e-4 m: triangular acceleration, 4 phases of (d/2j)^(1/3).
+        let (up, cruise, down) = rest_to_rest(0.0, 1e-4, &lim, jerk);
+        let tj = (1e-4 / (2.0 * jerk)).cbrt();
+        assert!((up.duration() + cruise + down.duration() - 4.0 * tj).abs() < 1e-12);
+    }
+
+    #[test]
+    fn phase_extrema_are_found() {
+        // v = 1 − 2 s + s²/… : a phase reversing in the middle.
+        assert!(phase_inside(0.0, 1.0, -4.0, 0.0, 1.0, -1.0, 1.0));
+        // Peak at s = 0.25: x = 0.125 > 0.1.
+        assert!(!phase_inside(0.0, 1.0, -4.0, 0.0, 1.0, -1.0, 0.1));
+        // With jerk: v = 1 + 0 s − 2 s²: zero at s = 1/√2, x = s − 2s³/3 ≈ 0.4714.
+        assert!(!phase_inside(0.0, 1.0, 0.0, -4.0, 1.0, -1.0, 0.47));
+        assert!(phase_inside(0.0, 1.0, 0.0, -4.0, 1.0, -1.0, 0.48));
+    }
+}
