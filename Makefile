@@ -57,6 +57,7 @@ python-build: venv
 python-test: python-build
 	$(PY) -m pytest -q tests/python
 	$(VENV)/bin/mypy --strict python/pingpong
+	$(PY) -m mypy.stubtest pingpong._core
 
 bench:
 	$(CARGO) bench --bench ball

@@ -1,9 +1,38 @@
 """Type stubs of the Rust extension ``pingpong._core`` (f64)."""
 
-from typing import Any, Literal
+from typing import Any, Literal, final
 
 import numpy as np
 import numpy.typing as npt
+from typing_extensions import Self
+
+# The extension's classes are pyo3 classes: not subclassable (@final); their constructors are
+# `__new__` (pyo3 #[new]). Defaults that are Rust constants show as `...` in the runtime
+# signature, so the stub gives `...` there too, with the value in a comment.
+
+__all__ = [
+    "simulate_ball",
+    "Predictor",
+    "InfeasibleError",
+    "yang_plan",
+    "yang_paper_params",
+    "plan_strike",
+    "default_limits",
+    "YangPlan",
+    "StrikeTrajectory",
+    "YANG_PARAM_NAMES",
+    "DEFAULT_HOME",
+    "DEFAULT_FOLLOW_THROUGH_S",
+    "fuzzy_decide",
+    "outgoing_velocity",
+    "racket_for",
+    "select_strike",
+    "run_trials",
+    "parse_config",
+    "StepGenerator",
+    "Controller",
+    "__version__",
+]
 
 __version__: str
 
@@ -15,10 +44,11 @@ def simulate_ball(
     dt_s: float = 0.001,
 ) -> npt.NDArray[np.float64]: ...
 
+@final
 class Predictor:
-    def __init__(
-        self, meas_sigma_m: float = 0.002, gate_chi2: float = 16.27, time_jitter_sigma_s: float = 0.0003
-    ) -> None: ...
+    def __new__(
+        cls, meas_sigma_m: float = 0.002, gate_chi2: float = 16.27, time_jitter_sigma_s: float = 0.0003
+    ) -> Self: ...
     def update(
         self, t_s: float, position: tuple[float, float, float]
     ) -> Literal["buffering", "initialized", "accepted", "rejected", "reinitialized", "other"]: ...
@@ -42,6 +72,7 @@ DEFAULT_FOLLOW_THROUGH_S: float
 
 def yang_paper_params() -> dict[str, float]: ...
 
+@final
 class YangPlan:
     def as_dict(self) -> dict[str, Any]: ...
     def info(self) -> dict[str, Any]: ...
@@ -56,6 +87,7 @@ def yang_plan(
 ) -> YangPlan: ...
 def default_limits() -> list[list[float]]: ...
 
+@final
 class StrikeTrajectory:
     @property
     def t_hit_s(self) -> float: ...
@@ -78,7 +110,7 @@ def plan_strike(
     t_hit_s: float,
     limits: npt.NDArray[np.float64] | None = None,
     home: list[float] | None = None,
-    follow_through_s: float = 0.02,
+    follow_through_s: float = ...,  # DEFAULT_FOLLOW_THROUGH_S (0.02)
 ) -> StrikeTrajectory: ...
 
 # --- strike (crates/py/src/strike.rs) ---
@@ -121,16 +153,21 @@ def run_trials(
     noise_mm: float = 2.0,
     drop: float = 0.01,
     outliers: float = 0.005,
-    height_m: float = 0.22,
+    height_m: float = ...,  # DEFAULT_STRIKE_HEIGHT_M (0.22)
     plane_y_m: float = 0.2,
     threads: int | None = None,
 ) -> dict[str, Any]: ...
 
+# --- run configuration (crates/py/src/config.rs) ---
+
+def parse_config(text: str) -> dict[str, dict[str, Any]]: ...
+
 # --- pulses (crates/py/src/pulse.rs) ---
 
+@final
 class StepGenerator:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         steps_per_unit: float,
         *,
         tick_hz: int = 1_000_000,
@@ -139,7 +176,7 @@ class StepGenerator:
         dir_setup_ticks: int = 2,
         max_step_rate_hz: int = 200_000,
         invert: bool = False,
-    ) -> None: ...
+    ) -> Self: ...
     @property
     def signed_steps_per_unit(self) -> float: ...
     @property
@@ -152,8 +189,11 @@ class StepGenerator:
 
 # --- controller (crates/py/src/control.rs) ---
 
+@final
 class Controller:
-    def __init__(self, strategy: str = "fuzzy", height_m: float = 0.22, plane_y_m: float = 0.2) -> None: ...
+    def __new__(
+        cls, strategy: str = "fuzzy", height_m: float = ..., plane_y_m: float = 0.2  # height_m: DEFAULT_STRIKE_HEIGHT_M (0.22)
+    ) -> Self: ...
     @property
     def phase(self) -> str: ...
     def tick(

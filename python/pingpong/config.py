@@ -6,7 +6,7 @@ Three sections, every key optional (missing keys keep the defaults of :mod:`ping
     noise_mm = 2.0      # camera noise sigma per axis, mm, in [0, 500]
     drop = 0.01         # probability of a dropped camera frame, in [0, 1]
     outliers = 0.005    # probability that a delivered frame is an outlier, in [0, 1]
-    seed = 0            # the run's seed, 0 <= seed < 2**64
+    seed = 0            # the run's seed, an integer >= 0
 
     [strategy]
     name = "fuzzy"      # fuzzy | fixed-height | virtual-plane
@@ -16,24 +16,28 @@ Three sections, every key optional (missing keys keep the defaults of :mod:`ping
     [demo]
     limit = 300         # number of real rally states, > 0
 
-Unknown sections or keys, wrong types and out-of-range values raise ``ValueError`` naming the
-key (``sim.noise_mm``). Read with the standard library's :mod:`tomllib`.
+``config/default.toml`` in the repository is this file. Unknown sections or keys, wrong types and out-of-range values raise ``ValueError`` naming the
+key (``sim.noise_mm``). The text is parsed and validated by the Rust side
+(``pingpong._core.parse_config``, serde over ``crates/sim/src/run_config.rs``): the same parser
+and checks as ``pingpong-sim --config FILE``; the dataclasses here are the typed view.
 """
 
 from __future__ import annotations
 
-import tomllib
+import datetime
+import json
+import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from pingpong import _core
 from pingpong.sim import (
     DEFAULT_DROP,
     DEFAULT_HEIGHT_M,
     DEFAULT_NOISE_MM,
     DEFAULT_OUTLIERS,
     DEFAULT_PLANE_Y_M,
-    STRATEGIES,
     StrategyName,
 )
 
@@ -80,37 +84,41 @@ class Config:
         return asdict(self)
 
 
-def _float(section: str, key: str, v: Any, lo: float, hi: float) -> float:
-    name = f"{section}.{key}"
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise ValueError(f"{name} must be a number, not {type(v).__name__} ({v!r})")
-    x = float(v)
-    if not lo <= x <= hi:  # also rejects nan
-        raise ValueError(f"{name} must be in [{lo:g}, {hi:g}], got {x}")
-    return x
+def _toml_key(k: Any, where: str) -> str:
+    if not isinstance(k, str):
+        raise ValueError(f"{where}: keys must be strings, not {type(k).__name__} ({k!r})")
+    return json.dumps(k)  # a TOML quoted key (JSON's escapes are TOML's)
 
 
-def _int(section: str, key: str, v: Any, lo: int, hi: int) -> int:
-    name = f"{section}.{key}"
-    if isinstance(v, bool) or not isinstance(v, int):
-        raise ValueError(f"{name} must be an integer, not {type(v).__name__} ({v!r})")
-    if not lo <= v < hi:
-        raise ValueError(f"{name} must be in [{lo}, {hi}), got {v}")
-    return v
-
-
-def _section(raw: dict[str, Any], name: str, keys: tuple[str, ...]) -> dict[str, Any]:
-    sec = raw.get(name, {})
-    if not isinstance(sec, dict):
-        raise ValueError(f"{name} must be a table ([{name}]), not {type(sec).__name__}")
-    unknown = sorted(k for k in sec if k not in keys)
-    if unknown:
-        raise ValueError(f"unknown key {name}.{unknown[0]}; keys of [{name}] are {', '.join(keys)}")
-    return sec
+def _toml_value(v: Any, where: str) -> str:
+    """One value of a parsed TOML document (as :mod:`tomllib` gives them) written as TOML."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if math.isnan(v):
+            return "nan"
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return repr(v)
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, (datetime.date, datetime.time)):  # datetime is a date
+        return v.isoformat()
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x, f"{where}[{i}]") for i, x in enumerate(v)) + "]"
+    if isinstance(v, dict):
+        items = (f"{_toml_key(k, where)} = {_toml_value(x, f'{where}.{k}')}" for k, x in v.items())
+        return "{" + ", ".join(items) + "}"
+    raise ValueError(f"{where} must be a TOML value, not {type(v).__name__} ({v!r})")
 
 
 def from_dict(raw: dict[str, Any]) -> Config:
-    """Validates a parsed TOML document into a :class:`Config`.
+    """Validates a parsed TOML document (section -> key -> value) into a :class:`Config`.
+
+    The mapping is written back as TOML and read by :func:`loads`, so it is checked exactly
+    as a file is.
 
     Raises:
         ValueError: an unknown section or key, a wrong type or an out-of-range value; the
@@ -118,46 +126,27 @@ def from_dict(raw: dict[str, Any]) -> Config:
     """
     if not isinstance(raw, dict):
         raise ValueError(f"a configuration must be a table, not {type(raw).__name__}")
-    sections = ("sim", "strategy", "demo")
-    unknown = sorted(k for k in raw if k not in sections)
-    if unknown:
-        raise ValueError(f"unknown section {unknown[0]}; sections are {', '.join(sections)}")
-
-    s = _section(raw, "sim", ("noise_mm", "drop", "outliers", "seed"))
-    d = SimSection()
-    sim = SimSection(
-        noise_mm=_float("sim", "noise_mm", s["noise_mm"], 0.0, 500.0) if "noise_mm" in s else d.noise_mm,
-        drop=_float("sim", "drop", s["drop"], 0.0, 1.0) if "drop" in s else d.drop,
-        outliers=_float("sim", "outliers", s["outliers"], 0.0, 1.0) if "outliers" in s else d.outliers,
-        seed=_int("sim", "seed", s["seed"], 0, 2**64) if "seed" in s else d.seed,
-    )
-
-    t = _section(raw, "strategy", ("name", "height_m", "plane_y_m"))
-    ds = StrategySection()
-    name = t.get("name", ds.name)
-    if not isinstance(name, str):
-        raise ValueError(f"strategy.name must be a string, not {type(name).__name__} ({name!r})")
-    if name not in STRATEGIES:
-        raise ValueError(f"strategy.name must be one of {', '.join(STRATEGIES)}, got {name!r}")
-    strategy = StrategySection(
-        name=name,
-        height_m=_float("strategy", "height_m", t["height_m"], 0.05, 1.0) if "height_m" in t else ds.height_m,
-        plane_y_m=_float("strategy", "plane_y_m", t["plane_y_m"], -1.0, 3.0) if "plane_y_m" in t else ds.plane_y_m,
-    )
-
-    m = _section(raw, "demo", ("limit",))
-    demo = DemoSection(limit=_int("demo", "limit", m["limit"], 1, 2**63) if "limit" in m else DEFAULT_DEMO_LIMIT)
-    return Config(sim=sim, strategy=strategy, demo=demo)
+    lines = [f"{_toml_key(k, 'the configuration')} = {_toml_value(v, str(k))}" for k, v in raw.items()]
+    return loads("\n".join(lines) + "\n")
 
 
 def loads(text: str) -> Config:
-    """Parses TOML text into a :class:`Config`.
+    """Parses TOML text into a :class:`Config` (``pingpong._core.parse_config``).
 
     Raises:
-        ValueError: invalid TOML (``tomllib.TOMLDecodeError`` is a ValueError), or as
-            :func:`from_dict`.
+        TypeError: ``text`` is not a str.
+        ValueError: invalid TOML, an unknown section or key, a wrong type or an out-of-range
+            value; the message names the key (``sim.noise_mm``) or, for invalid TOML, the line.
     """
-    return from_dict(tomllib.loads(text))
+    if not isinstance(text, str):
+        raise TypeError(f"text must be a str, not {type(text).__name__}")
+    d = _core.parse_config(text)
+    s, t, m = d["sim"], d["strategy"], d["demo"]
+    return Config(
+        sim=SimSection(noise_mm=s["noise_mm"], drop=s["drop"], outliers=s["outliers"], seed=s["seed"]),
+        strategy=StrategySection(name=t["name"], height_m=t["height_m"], plane_y_m=t["plane_y_m"]),
+        demo=DemoSection(limit=m["limit"]),
+    )
 
 
 def load(path: str | Path) -> Config:

@@ -174,3 +174,76 @@ def test_config_file_errors(tmp_path: Path) -> None:
         config.load(p)
     with pytest.raises(OSError):
         config.load(tmp_path / "missing.toml")
+
+
+# The example file and the Rust parser shared with `pingpong-sim --config`.
+
+EXAMPLE = REPO / "config" / "default.toml"
+
+
+def test_the_example_file_is_the_defaults() -> None:
+    assert config.load(EXAMPLE) == config.Config()
+    assert config.load(str(EXAMPLE)).as_dict() == {
+        "sim": {"noise_mm": 2.0, "drop": 0.01, "outliers": 0.005, "seed": 0},
+        "strategy": {"name": "fuzzy", "height_m": 0.22, "plane_y_m": 0.2},
+        "demo": {"limit": 300},
+    }
+
+
+def test_parse_config_is_the_rust_parser() -> None:
+    from pingpong import _core
+
+    d = _core.parse_config('[sim]\nseed = 18446744073709551615\n[strategy]\nname = "fixed-height"\n')
+    assert d["sim"]["seed"] == 2**64 - 1 and d["strategy"]["name"] == "fixed-height"
+    assert d == config.loads('[sim]\nseed = 18446744073709551615\n[strategy]\nname = "fixed-height"\n').as_dict()
+    with pytest.raises(ValueError, match=r"unknown key sim\.nosie_mm \(line 2, column 1\); keys of \[sim\] are noise_mm, drop, outliers, seed"):
+        _core.parse_config("[sim]\nnosie_mm = 1\n")
+    with pytest.raises(ValueError, match=r"sim\.drop must be in \[0, 1\], got 1\.5"):
+        _core.parse_config("[sim]\ndrop = 1.5\n")
+    with pytest.raises(ValueError, match=r"invalid TOML \(line 2"):
+        _core.parse_config("[sim]\nnoise_mm = \n")
+    with pytest.raises(ValueError, match="invalid TOML"):
+        _core.parse_config("[sim]\nseed = 1\nseed = 2\n")  # a key twice
+    with pytest.raises(TypeError):
+        config.loads(b"[sim]\n")  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    ("text", "needle"),
+    [
+        ("[sim]\nnosie_mm = 1\n", "unknown key sim.nosie_mm"),
+        ("[sim]\nnoise_mm = 'a'\n", "sim.noise_mm must be a number"),
+        ("[sim]\nseed = 1.5\n", "sim.seed must be an integer"),
+        ("[sim]\ndrop = 1.5\n", "sim.drop must be in [0, 1], got 1.5"),
+        ("[strategy]\nname = 'lob'\n", "strategy.name must be one of fuzzy, fixed-height, virtual-plane"),
+        ("[demo]\nlimit = 0\n", "demo.limit must be in [1, 2^64), got 0"),
+    ],
+)
+def test_bad_files_name_the_file_and_the_key(tmp_path: Path, text: str, needle: str) -> None:
+    p = tmp_path / "bad.toml"
+    p.write_text(text)
+    with pytest.raises(ValueError) as e:
+        config.load(p)
+    assert str(e.value).startswith(f"{p}: ") and needle in str(e.value)
+
+
+def test_from_dict_is_checked_like_a_file() -> None:
+    raw = {"sim": {"noise_mm": 3, "seed": 7}, "strategy": {"name": "virtual-plane", "plane_y_m": -0.5}, "demo": {"limit": 5}}
+    c = config.from_dict(raw)
+    assert (c.sim.noise_mm, c.sim.seed, c.strategy.name, c.strategy.plane_y_m, c.demo.limit) == (3.0, 7, "virtual-plane", -0.5, 5)
+    assert config.from_dict({}) == config.Config()
+    for bad, key in [
+        ({"sim": {"noise_mm": float("nan")}}, "sim.noise_mm"),
+        ({"sim": {"seed": True}}, "sim.seed"),
+        ({"sim": {"seed": 2**64}}, "sim.seed"),
+        ({"sim": {"drop": None}}, "sim.drop"),
+        ({"sim": None}, "sim"),
+        ({"strategy": {"name": ["fuzzy"]}}, "strategy.name"),
+        ({"demo": {"limit": "3"}}, "demo.limit"),
+        ({"sims": {}}, "sims"),
+        ({1: {}}, "keys must be strings"),
+    ]:
+        with pytest.raises(ValueError, match=key.replace(".", r"\.")):
+            config.from_dict(bad)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="must be a table"):
+        config.from_dict([("sim", {})])  # type: ignore[arg-type]

@@ -7,6 +7,7 @@
 use pyo3::prelude::*;
 
 mod ball;
+mod config;
 mod control;
 mod errors;
 mod plan;
@@ -25,6 +26,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(strike::racket_for, m)?)?;
     m.add_function(wrap_pyfunction!(strike::select_strike, m)?)?;
     m.add_function(wrap_pyfunction!(sim::run_trials, m)?)?;
+    m.add_function(wrap_pyfunction!(config::parse_config, m)?)?;
     m.add_class::<pulse::PyStepGenerator>()?;
     m.add_class::<control::PyController>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

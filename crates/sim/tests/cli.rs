@@ -205,3 +205,125 @@ fn rally_runs() {
         serde_json::from_str(&std::fs::read_to_string(&out).expect("written")).expect("JSON");
     assert_eq!(v["limit_violations"], 0);
 }
+
+fn example_config() -> String {
+    concat!(env!("CARGO_MANIFEST_DIR"), "/../../config/default.toml").to_string()
+}
+
+/// Runs `trials` on 3 states and returns the summary JSON.
+fn trials_summary(extra: &[&str], name: &str) -> serde_json::Value {
+    let out = tmp(name);
+    let s = states();
+    let mut args = vec![
+        "trials",
+        "--states",
+        &s,
+        "--limit",
+        "3",
+        "--threads",
+        "1",
+        "--json",
+        out.to_str().expect("utf-8"),
+    ];
+    args.extend_from_slice(extra);
+    let o = run(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_str(&std::fs::read_to_string(&out).expect("written")).expect("JSON")
+}
+
+#[test]
+fn the_config_file_is_read_and_the_command_line_wins() {
+    let cfg = tmp("run.toml");
+    std::fs::write(
+        &cfg,
+        "[sim]\nseed = 4\nnoise_mm = 1.0\n[strategy]\nname = \"fixed-height\"\nheight_m = 0.3\n",
+    )
+    .expect("write");
+    let cfg = cfg.to_str().expect("utf-8");
+    // The file's seed and strategy are used (the global option goes before or after the command).
+    let v = trials_summary(&["--config", cfg], "cfg-a.json");
+    assert_eq!(
+        (v["seed"].as_u64(), v["strategy"].as_str()),
+        (Some(4), Some("fixed-height"))
+    );
+    let out = tmp("cfg-b.json");
+    let o = run(&[
+        "--config",
+        cfg,
+        "trials",
+        "--states",
+        &states(),
+        "--limit",
+        "3",
+        "--threads",
+        "1",
+        "--json",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let w: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).expect("written")).expect("JSON");
+    assert_eq!(w["seed"], 4);
+    // Options on the command line win over the file.
+    let v = trials_summary(
+        &["--config", cfg, "--seed", "5", "--strategy", "fuzzy"],
+        "cfg-c.json",
+    );
+    assert_eq!(
+        (v["seed"].as_u64(), v["strategy"].as_str()),
+        (Some(5), Some("fuzzy"))
+    );
+    // The example file is the defaults: the same run as without a file.
+    let with = trials_summary(&["--config", &example_config()], "cfg-d.json");
+    let without = trials_summary(&[], "cfg-e.json");
+    for key in [
+        "strategy",
+        "seed",
+        "in_play",
+        "reachable",
+        "returned",
+        "misses",
+    ] {
+        assert_eq!(with[key], without[key], "{key}");
+    }
+}
+
+#[test]
+fn bad_config_files_are_refused_naming_the_key() {
+    let out = tmp("cfg-bad.json");
+    let out = out.to_str().expect("utf-8");
+    let s = states();
+    for (i, (text, needle)) in [
+        ("[sim]\nnosie_mm = 1\n", "unknown key sim.nosie_mm"),
+        ("[sim]\nnoise_mm = 'a'\n", "sim.noise_mm must be a number"),
+        ("[sim]\nseed = 1.5\n", "sim.seed must be an integer"),
+        ("[strategy]\nname = 'lob'\n", "strategy.name must be one of"),
+        ("[sim]\ndrop = 1.5\n", "sim.drop must be in [0, 1], got 1.5"),
+        (
+            "[strategy]\nheight_m = nan\n",
+            "strategy.height_m must be in",
+        ),
+        ("[sim\n", "invalid TOML (line 1"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let cfg = tmp(&format!("bad-{i}.toml"));
+        std::fs::write(&cfg, text).expect("write");
+        let cfg = cfg.to_str().expect("utf-8");
+        let args = ["trials", "--states", &s, "--config", cfg, "--json", out];
+        refused(&args, needle);
+        assert_eq!(run(&args).status.code(), Some(2), "{text:?}");
+        refused(&["rally", "--max-strokes", "1", "--config", cfg], needle);
+    }
+    refused(
+        &[
+            "rally",
+            "--max-strokes",
+            "1",
+            "--config",
+            "/nonexistent/run.toml",
+        ],
+        "cannot read it",
+    );
+}

@@ -6,7 +6,14 @@
 //!                     [--seed S] [--noise-mm σ] [--drop P] [--outliers P] [--threads N] --json OUT
 //! pingpong-sim trials --launcher --limit N … --json OUT
 //! pingpong-sim rally --seed S --max-strokes N [--strategy …] [--json OUT]
+//! pingpong-sim --config FILE.toml trials|rally …
 //! ```
+//!
+//! `--config FILE.toml` (before or after the command) reads the run configuration shared
+//! with the Python package (`pingpong_sim::run_config`, `docs/config.md`): `[sim]` noise_mm,
+//! drop, outliers, seed and `[strategy]` name, height_m, plane_y_m (`[demo]` is the Python
+//! demo's). Options given on the command line win over the file; a bad file exits with
+//! status 2 and a message naming the key.
 //!
 //! `trials` writes the summary of the first strategy to OUT (JSON), the summaries of any
 //! further strategies under its `"others"` key, and every trial's record as one JSON line to
@@ -23,8 +30,11 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use pingpong_core::control::ControllerConfig;
-use pingpong_core::strike::{DEFAULT_STRIKE_HEIGHT_M, Strategy};
-use pingpong_sim::SimConfig;
+use pingpong_core::strike::Strategy;
+use pingpong_sim::run_config::{
+    HEIGHT_M_RANGE, NOISE_MM_RANGE, PLANE_Y_M_RANGE, PROBABILITY_RANGE, RunConfig, RunConfigError,
+    StrategyName,
+};
 use pingpong_sim::states::load_states;
 use pingpong_sim::trial::{
     Incoming, TrialError, TrialRecord, TrialSetup, run_rally, run_trials, summarise,
@@ -37,6 +47,9 @@ use pingpong_sim::trial::{
     about = "Trials and rallies of the pingpong robot in the closed-loop simulator"
 )]
 struct Cli {
+    /// Run configuration (TOML, docs/config.md); options given on the command line win.
+    #[arg(long, global = true, value_name = "FILE.toml")]
+    config: Option<PathBuf>,
     #[command(subcommand)]
     command: Command,
 }
@@ -59,23 +72,33 @@ enum StrategyArg {
     VirtualPlane,
 }
 
+impl From<StrategyName> for StrategyArg {
+    fn from(n: StrategyName) -> Self {
+        match n {
+            StrategyName::Fuzzy => StrategyArg::Fuzzy,
+            StrategyName::FixedHeight => StrategyArg::FixedHeight,
+            StrategyName::VirtualPlane => StrategyArg::VirtualPlane,
+        }
+    }
+}
+
 #[derive(Args, Debug, Clone)]
 struct WorldArgs {
-    /// Camera noise σ per axis, mm (default: the world's 2 mm).
+    /// Camera noise σ per axis, mm (default: [sim] noise_mm, the world's 2 mm).
     #[arg(long = "noise-mm", value_name = "σ", allow_negative_numbers = true, value_parser = parse_noise_mm)]
     noise_mm: Option<f64>,
-    /// Probability that a camera frame is dropped, in [0, 1] (default 0.01).
+    /// Probability that a camera frame is dropped, in [0, 1] (default: [sim] drop, 0.01).
     #[arg(long, value_name = "P", allow_negative_numbers = true, value_parser = parse_probability)]
     drop: Option<f64>,
-    /// Probability that a delivered frame is an outlier, in [0, 1] (default 0.005).
+    /// Probability that a delivered frame is an outlier, in [0, 1] (default: [sim] outliers, 0.005).
     #[arg(long, value_name = "P", allow_negative_numbers = true, value_parser = parse_probability)]
     outliers: Option<f64>,
-    /// Height of the fixed-height plane, m (frame M).
-    #[arg(long = "height-m", value_name = "Z", default_value_t = DEFAULT_STRIKE_HEIGHT_M, allow_negative_numbers = true, value_parser = parse_height)]
-    height_m: f64,
-    /// Y of the virtual plane, m (frame M).
-    #[arg(long = "plane-y-m", value_name = "Y", default_value_t = 0.2, allow_negative_numbers = true, value_parser = parse_plane_y)]
-    plane_y_m: f64,
+    /// Height of the fixed-height plane, m (frame M) (default: [strategy] height_m, 0.22).
+    #[arg(long = "height-m", value_name = "Z", allow_negative_numbers = true, value_parser = parse_height)]
+    height_m: Option<f64>,
+    /// Y of the virtual plane, m (frame M) (default: [strategy] plane_y_m, 0.2).
+    #[arg(long = "plane-y-m", value_name = "Y", allow_negative_numbers = true, value_parser = parse_plane_y)]
+    plane_y_m: Option<f64>,
 }
 
 #[derive(Args, Debug)]
@@ -90,17 +113,14 @@ struct TrialsArgs {
     /// Run at most N trials (the first N states).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
     limit: Option<u64>,
-    /// Strike strategy; several (comma-separated or repeated) run the same trials each.
-    #[arg(long, value_enum, value_delimiter = ',', default_value = "fuzzy")]
+    /// Strike strategy; several (comma-separated or repeated) run the same trials each
+    /// (default: [strategy] name, fuzzy).
+    #[arg(long, value_enum, value_delimiter = ',')]
     strategy: Vec<StrategyArg>,
-    /// Seed of the run (each trial's world is seeded from it and the trial's index).
-    #[arg(
-        long,
-        value_name = "S",
-        default_value_t = 0,
-        allow_negative_numbers = true
-    )]
-    seed: u64,
+    /// Seed of the run (each trial's world is seeded from it and the trial's index)
+    /// (default: [sim] seed, 0).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    seed: Option<u64>,
     /// Worker threads (default: all cores).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=256))]
     threads: Option<u64>,
@@ -114,20 +134,15 @@ struct TrialsArgs {
 
 #[derive(Args, Debug)]
 struct RallyArgs {
-    /// Seed of the rally's world.
-    #[arg(
-        long,
-        value_name = "S",
-        default_value_t = 0,
-        allow_negative_numbers = true
-    )]
-    seed: u64,
+    /// Seed of the rally's world (default: [sim] seed, 0).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    seed: Option<u64>,
     /// Stop after N robot strokes.
     #[arg(long = "max-strokes", value_name = "N", value_parser = clap::value_parser!(u32).range(1..=10_000))]
     max_strokes: u32,
-    /// Strike strategy.
-    #[arg(long, value_enum, default_value = "fuzzy")]
-    strategy: StrategyArg,
+    /// Strike strategy (default: [strategy] name, fuzzy).
+    #[arg(long, value_enum)]
+    strategy: Option<StrategyArg>,
     /// Also write the rally's record as JSON.
     #[arg(long, value_name = "OUT")]
     json: Option<PathBuf>,
@@ -146,9 +161,13 @@ fn parse_f64(s: &str) -> Result<f64, String> {
     Ok(x)
 }
 
+fn in_range(x: f64, (lo, hi): (f64, f64)) -> bool {
+    (lo..=hi).contains(&x)
+}
+
 fn parse_noise_mm(s: &str) -> Result<f64, String> {
     let x = parse_f64(s)?;
-    if !(0.0..=500.0).contains(&x) {
+    if !in_range(x, NOISE_MM_RANGE) {
         return Err(format!("the noise σ must be in [0, 500] mm, got {x}"));
     }
     Ok(x)
@@ -156,7 +175,7 @@ fn parse_noise_mm(s: &str) -> Result<f64, String> {
 
 fn parse_probability(s: &str) -> Result<f64, String> {
     let x = parse_f64(s)?;
-    if !(0.0..=1.0).contains(&x) {
+    if !in_range(x, PROBABILITY_RANGE) {
         return Err(format!("a probability must be in [0, 1], got {x}"));
     }
     Ok(x)
@@ -164,7 +183,7 @@ fn parse_probability(s: &str) -> Result<f64, String> {
 
 fn parse_height(s: &str) -> Result<f64, String> {
     let x = parse_f64(s)?;
-    if !(0.05..=1.0).contains(&x) {
+    if !in_range(x, HEIGHT_M_RANGE) {
         return Err(format!("the strike height must be in [0.05, 1] m, got {x}"));
     }
     Ok(x)
@@ -172,7 +191,7 @@ fn parse_height(s: &str) -> Result<f64, String> {
 
 fn parse_plane_y(s: &str) -> Result<f64, String> {
     let x = parse_f64(s)?;
-    if !(-1.0..=3.0).contains(&x) {
+    if !in_range(x, PLANE_Y_M_RANGE) {
         return Err(format!("the plane's Y must be in [-1, 3] m, got {x}"));
     }
     Ok(x)
@@ -181,6 +200,7 @@ fn parse_plane_y(s: &str) -> Result<f64, String> {
 /// An error of a run, printed as `error: …`.
 #[derive(Debug)]
 enum CliError {
+    Config(PathBuf, ConfigFileError),
     States(PathBuf, pingpong_sim::states::LoadError),
     Output(PathBuf, std::io::Error),
     Trial(TrialError),
@@ -191,6 +211,7 @@ enum CliError {
 impl std::fmt::Display for CliError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
+            CliError::Config(p, e) => write!(f, "--config {}: {e}", p.display()),
             CliError::States(p, e) => write!(f, "{}: {e}", p.display()),
             CliError::Output(p, e) => write!(f, "cannot write {}: {e}", p.display()),
             CliError::Trial(e) => write!(f, "{e}"),
@@ -206,26 +227,50 @@ impl From<TrialError> for CliError {
     }
 }
 
-fn strategy(s: StrategyArg, w: &WorldArgs) -> Strategy<f64> {
-    match s {
-        StrategyArg::Fuzzy => Strategy::default(),
-        StrategyArg::FixedHeight => Strategy::FixedHeight { z_m: w.height_m },
-        StrategyArg::VirtualPlane => Strategy::VirtualPlane { y_m: w.plane_y_m },
+/// Why `--config FILE` could not be used.
+#[derive(Debug)]
+enum ConfigFileError {
+    Read(std::io::Error),
+    Invalid(RunConfigError),
+}
+
+impl std::fmt::Display for ConfigFileError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ConfigFileError::Read(e) => write!(f, "cannot read it: {e}"),
+            ConfigFileError::Invalid(e) => write!(f, "{e}"),
+        }
     }
 }
 
-fn world_config(w: &WorldArgs) -> SimConfig {
-    let mut sim = SimConfig::default();
-    if let Some(mm) = w.noise_mm {
-        sim.vision.noise_sigma_m = [mm * 1e-3; 3];
-    }
-    if let Some(p) = w.drop {
-        sim.vision.drop_probability = p;
-    }
-    if let Some(p) = w.outliers {
-        sim.vision.outlier_probability = p;
-    }
-    sim
+/// The run configuration of `--config FILE` (the defaults without one).
+fn load_config(path: Option<&Path>) -> Result<RunConfig, CliError> {
+    let Some(p) = path else {
+        return Ok(RunConfig::default());
+    };
+    let err = |e| CliError::Config(p.to_path_buf(), e);
+    let text = std::fs::read_to_string(p).map_err(|e| err(ConfigFileError::Read(e)))?;
+    RunConfig::from_toml(&text).map_err(|e| err(ConfigFileError::Invalid(e)))
+}
+
+/// The file's configuration with the command line's world options on top.
+fn overridden(cfg: &RunConfig, w: &WorldArgs) -> RunConfig {
+    let mut c = cfg.clone();
+    c.sim.noise_mm = w.noise_mm.unwrap_or(c.sim.noise_mm);
+    c.sim.drop = w.drop.unwrap_or(c.sim.drop);
+    c.sim.outliers = w.outliers.unwrap_or(c.sim.outliers);
+    c.strategy.height_m = w.height_m.unwrap_or(c.strategy.height_m);
+    c.strategy.plane_y_m = w.plane_y_m.unwrap_or(c.strategy.plane_y_m);
+    c
+}
+
+fn strategy(s: StrategyArg, cfg: &RunConfig) -> Strategy<f64> {
+    let name = match s {
+        StrategyArg::Fuzzy => StrategyName::Fuzzy,
+        StrategyArg::FixedHeight => StrategyName::FixedHeight,
+        StrategyArg::VirtualPlane => StrategyName::VirtualPlane,
+    };
+    cfg.strategy.strategy_named(name)
 }
 
 fn records_path(out: &Path) -> PathBuf {
@@ -252,7 +297,9 @@ fn write_json(
     w.flush().map_err(io)
 }
 
-fn trials(a: &TrialsArgs) -> Result<(), CliError> {
+fn trials(a: &TrialsArgs, file: &RunConfig) -> Result<(), CliError> {
+    let cfg = overridden(file, &a.world);
+    let seed = a.seed.unwrap_or(cfg.sim.seed);
     let incoming: Vec<Incoming> = match &a.states {
         Some(p) => {
             let states = load_states(p).map_err(|e| CliError::States(p.clone(), e))?;
@@ -267,7 +314,7 @@ fn trials(a: &TrialsArgs) -> Result<(), CliError> {
     let rec_path = records_path(&a.json);
     let mut out = create(&a.json)?;
     let mut rec_out = create(&rec_path)?;
-    let base = TrialSetup::new(world_config(&a.world), ControllerConfig::default())?;
+    let base = TrialSetup::new(cfg.sim_config(), ControllerConfig::default())?;
     let pool = {
         let mut b = rayon::ThreadPoolBuilder::new();
         if let Some(t) = a.threads {
@@ -277,6 +324,9 @@ fn trials(a: &TrialsArgs) -> Result<(), CliError> {
     };
     let threads = pool.current_num_threads();
     let mut strategies = a.strategy.clone();
+    if strategies.is_empty() {
+        strategies.push(cfg.strategy.name.into());
+    }
     strategies.dedup();
     let total = (incoming.len() * strategies.len()) as u64;
     let bar = ProgressBar::new(total);
@@ -291,13 +341,13 @@ fn trials(a: &TrialsArgs) -> Result<(), CliError> {
     let mut first_error = None;
     let mut ok_trials = 0usize;
     for (k, s) in strategies.iter().enumerate() {
-        let setup = base.clone().with_strategy(strategy(*s, &a.world));
+        let setup = base.clone().with_strategy(strategy(*s, &cfg));
         let name = setup.controller.strategy.kind().name();
         bar.set_prefix(name);
         let offset = (k * incoming.len()) as u64;
         let t0 = Instant::now();
         let results = pool.install(|| {
-            run_trials(&setup, a.seed, &incoming, &|n| {
+            run_trials(&setup, seed, &incoming, &|n| {
                 bar.set_position(offset + n as u64)
             })
         });
@@ -320,7 +370,7 @@ fn trials(a: &TrialsArgs) -> Result<(), CliError> {
             serde_json::to_writer(&mut rec_out, r).map_err(|e| io(e.into()))?;
             writeln!(rec_out).map_err(io)?;
         }
-        summaries.push(summarise(name, a.seed, &records, errors, wall, threads));
+        summaries.push(summarise(name, seed, &records, errors, wall, threads));
     }
     bar.finish_and_clear();
     rec_out
@@ -376,14 +426,16 @@ fn fmt_m(x: Option<f64>) -> String {
     x.map_or("-".into(), |x| format!("{:.1} mm", x * 1e3))
 }
 
-fn rally(a: &RallyArgs) -> Result<(), CliError> {
+fn rally(a: &RallyArgs, file: &RunConfig) -> Result<(), CliError> {
+    let cfg = overridden(file, &a.world);
     let mut out = match &a.json {
         Some(p) => Some((p.clone(), create(p)?)),
         None => None,
     };
-    let setup = TrialSetup::new(world_config(&a.world), ControllerConfig::default())?
-        .with_strategy(strategy(a.strategy, &a.world));
-    let r = run_rally(&setup, a.seed, a.max_strokes)?;
+    let name = a.strategy.unwrap_or(cfg.strategy.name.into());
+    let setup = TrialSetup::new(cfg.sim_config(), ControllerConfig::default())?
+        .with_strategy(strategy(name, &cfg));
+    let r = run_rally(&setup, a.seed.unwrap_or(cfg.sim.seed), a.max_strokes)?;
     for (s, reachable) in r.strokes.iter().zip(&r.strokes_reachable) {
         let land = s.landing.map_or(String::new(), |l| {
             format!(" landed {:.2} m from the target", l.distance_to_target_m)
@@ -414,12 +466,17 @@ fn rally(a: &RallyArgs) -> Result<(), CliError> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let r = match &cli.command {
-        Command::Trials(a) => trials(a),
-        Command::Rally(a) => rally(a),
-    };
+    let r = load_config(cli.config.as_deref()).and_then(|cfg| match &cli.command {
+        Command::Trials(a) => trials(a, &cfg),
+        Command::Rally(a) => rally(a, &cfg),
+    });
     match r {
         Ok(()) => ExitCode::SUCCESS,
+        // A bad configuration file is a usage error, like a bad option (clap's status 2).
+        Err(e @ CliError::Config(..)) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::FAILURE
