@@ -23,15 +23,16 @@ def as_float_array(x: Any, name: str, shape: tuple[int | None, ...]) -> FloatArr
         arr = np.asarray(x)
     except (TypeError, ValueError) as e:  # ragged nested lists
         raise ValueError(f"{name} is not a regular array: {e}") from e
-    if arr.dtype == object or not (
-        np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)
-    ):
+    # Kinds f, i, u only: not bool, complex, object, strings, nor timedelta64 (which numpy
+    # counts as an integer subtype).
+    if arr.dtype.kind not in "fiu":
         raise TypeError(f"{name} must be a real numeric array, got dtype {arr.dtype}")
-    arr = np.ascontiguousarray(arr, dtype=np.float64)
+    # Not np.ascontiguousarray: it turns a 0-d array into shape (1,).
+    arr = np.asarray(arr, dtype=np.float64, order="C")
     if arr.ndim != len(shape) or any(
         want is not None and got != want for got, want in zip(arr.shape, shape)
     ):
-        want_s = "(" + ", ".join("n" if w is None else str(w) for w in shape) + ")"
+        want_s = "(" + ", ".join("n" if w is None else str(w) for w in shape) + ("," if len(shape) == 1 else "") + ")"
         raise ValueError(f"{name} must have shape {want_s}, got {arr.shape}")
     if arr.size == 0:
         raise ValueError(f"{name} is empty")
@@ -44,7 +45,10 @@ def as_float(x: Any, name: str, *, positive: bool = False) -> float:
     """Converts a real scalar to float; rejects NaN/inf (and values <= 0 when ``positive``)."""
     if isinstance(x, bool) or not isinstance(x, (numbers.Real, np.floating, np.integer)):
         raise TypeError(f"{name} must be a real number, not {type(x).__name__}")
-    v = float(x)
+    try:
+        v = float(x)
+    except OverflowError:  # an int (or Fraction) beyond the float range
+        raise ValueError(f"{name} must be finite, got an integer too large for a float") from None
     if not np.isfinite(v):
         raise ValueError(f"{name} must be finite, got {v}")
     if positive and v <= 0.0:

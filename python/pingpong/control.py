@@ -67,7 +67,14 @@ class Controller:
     def __init__(self, strategy: StrategyName = "fuzzy", *, height_m: float = 0.22, plane_y_m: float = 0.2) -> None:
         if not isinstance(strategy, str):
             raise TypeError(f"strategy must be a str, not {type(strategy).__name__}")
-        self._c = _core.Controller(strategy, as_float(height_m, "height_m"), as_float(plane_y_m, "plane_y_m"))
+        h = as_float(height_m, "height_m")
+        y = as_float(plane_y_m, "plane_y_m")
+        # Both ranges, whichever strategy uses them (as pingpong.sim.run_trials).
+        if not 0.05 <= h <= 1.0:
+            raise ValueError(f"height_m must be in [0.05, 1], got {h}")
+        if not -1.0 <= y <= 3.0:
+            raise ValueError(f"plane_y_m must be in [-1, 3], got {y}")
+        self._c = _core.Controller(strategy, h, y)
 
     @property
     def phase(self) -> PhaseName:

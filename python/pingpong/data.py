@@ -39,7 +39,7 @@ def load_states(path: str | Path) -> tuple[np.ndarray, FloatArray]:
     try:
         ids = np.array([int(r["id"]) for r in raw], dtype=np.int64)
         states = np.array([[float(r[k]) for k in _KEYS] for r in raw], dtype=np.float64)
-    except (KeyError, TypeError, ValueError) as e:
+    except (KeyError, TypeError, ValueError, OverflowError) as e:  # OverflowError: int(inf)
         raise ValueError(f"{path}: malformed state: {e}") from e
     if not np.all(np.isfinite(states)):
         raise ValueError(f"{path}: non-finite values")

@@ -188,8 +188,20 @@ def run_trials(
 
 
 def wilson_interval(successes: int, trials: int, z: float = 1.959964) -> tuple[float, float]:
-    """The Wilson score interval of a binomial proportion (95 % by default); (0, 1) for 0 trials."""
-    if trials <= 0:
+    """The Wilson score interval of a binomial proportion (95 % by default); (0, 1) for 0 trials.
+
+    Raises:
+        TypeError: ``successes`` or ``trials`` not an int, ``z`` not a real number.
+        ValueError: not ``0 <= successes <= trials < 2**63``, or ``z`` not finite and > 0.
+    """
+    for name, n in (("successes", successes), ("trials", trials)):
+        if isinstance(n, bool) or not isinstance(n, (numbers.Integral, np.integer)):
+            raise TypeError(f"{name} must be an int, not {type(n).__name__}")
+    successes, trials = int(successes), int(trials)
+    if not 0 <= successes <= trials < 2**63:
+        raise ValueError(f"need 0 <= successes <= trials < 2**63, got {successes} of {trials}")
+    z = as_float(z, "z", positive=True)
+    if trials == 0:
         return (0.0, 1.0)
     p = successes / trials
     den = 1.0 + z * z / trials
