@@ -25,6 +25,6 @@ pub use path::{
 };
 pub use strike_plan::{
     DEFAULT_FOLLOW_THROUGH_S, DEFAULT_HOME, STRIKE_PIECES, StrikeInput, StrikeTrajectory,
-    plan_stop, plan_strike, plan_strike_into,
+    check_strike, plan_stop, plan_strike, plan_strike_into,
 };
 pub use yang::{Infeasibility, YangMode, YangParams, YangPlan, yang_plan};

@@ -7,12 +7,18 @@
 //! instant of `current`. Re-plan every frame as the prediction sharpens: the call is
 //! closed-form and allocation-free (see `docs/planning.md` for the method and timings).
 //!
-//! Per axis, the trajectory is (acceleration-limited profiles, `|a| = acc_max` or 0):
+//! Per axis without a jerk limit, the trajectory is (acceleration-limited profiles,
+//! `|a| = acc_max` or 0):
 //! 1. approach: accelerate to a cruise velocity, cruise, accelerate to the strike velocity,
 //!    arriving at the strike pose at exactly `t_hit` (all five axes synchronised by time);
 //! 2. follow-through: hold the strike velocity for `follow_through_s`, then brake at
 //!    `acc_max` to rest;
 //! 3. return: the time-optimal rest-to-rest move home (each axis on its own clock).
+//!
+//! An axis with `jerk_max = Some(j)` gets the same three parts as jerk-limited profiles
+//! (module `strike_plan_jerk.rs`, per-axis closed forms in `jerk_profile.rs`): the approach
+//! starts in the current position, velocity and acceleration, and every piece keeps
+//! `|j| <= j` as well as the acceleration, velocity and travel limits.
 //!
 //! If `t_hit` cannot be met, [`PlanError::TimeInfeasible`] gives the earliest strike time
 //! at which the same request succeeds; if no time can (the strike velocity cannot be
@@ -24,8 +30,10 @@ use super::limits::{AXES, Axis, AxisLimits, GantryLimits};
 use crate::math::{Real, lit, to_f64};
 use crate::motion::{AxisState, AxisTrajectory, Piece};
 
-/// Pieces per axis of a [`StrikeTrajectory`]: approach 3, follow-through 2, return 3.
-pub const STRIKE_PIECES: usize = 8;
+/// Pieces per axis of a [`StrikeTrajectory`]: enough for a jerk-limited axis (approach ≤ 13
+/// — 7 for one profile, 13 for the blend of two —, follow-through 1 + brake 3, return 7);
+/// an acceleration-limited axis uses at most 8 (approach 3, follow-through 2, return 3).
+pub const STRIKE_PIECES: usize = 24;
 
 /// Default home `[X, Y, Z, S, P]`: centred, 0.3 m in front of the end line, mid-height,
 /// paddle square (an assumption of ours: the papers do not give one).
@@ -45,8 +53,9 @@ const MAX_TIME_S: f64 = 60.0;
 /// pitch).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StrikeInput<T: Real> {
-    /// State of each axis now (position, velocity, acceleration). The acceleration is not
-    /// honoured by the acceleration-limited profiles: they may step it at time 0.
+    /// State of each axis now (position, velocity, acceleration). On an axis with a jerk
+    /// limit the acceleration is honoured (the plan starts with it; `|acc| <= acc_max`);
+    /// the acceleration-limited profiles of the other axes may step it at time 0.
     pub current: [AxisState<T>; AXES],
     /// Paddle pose at the hit.
     pub strike_pose: [T; AXES],
@@ -319,7 +328,6 @@ fn axis_requests<T: Real>(
         };
         let clamp_p = |x: T| clamp(x, lim.min, lim.max);
         let clamp_v = |x: T| clamp(x, -lim.vel_max, lim.vel_max);
-
         *r = AxisRequest {
             p0: clamp_p(cur.pos),
             v0: clamp_v(cur.vel),
@@ -450,6 +458,46 @@ fn build_axis<T: Real>(
     Ok(t_stopped)
 }
 
+/// The acceleration-limited approach of every axis at `t_hit`, with the validated request;
+/// or why not, with the earliest feasible strike time.
+fn solve<T: Real>(
+    input: &StrikeInput<T>,
+    limits: &GantryLimits<T>,
+) -> Result<([AxisRequest<T>; AXES], [axis_profile::Approach<T>; AXES]), PlanError> {
+    let reqs = axis_requests(input, limits)?;
+    let t_hit = input.t_hit_s;
+    let mut apps = [axis_profile::Approach::default(); AXES];
+    match approaches(&reqs, limits, t_hit, &mut apps) {
+        Ok(()) => Ok((reqs, apps)),
+        Err((axis, fail)) => {
+            let reason = fail_msg(fail, axis);
+            Err(match earliest_time(&reqs, limits, t_hit) {
+                Some(t) => PlanError::TimeInfeasible {
+                    reason,
+                    earliest_t_hit_s: to_f64(t),
+                },
+                None => PlanError::Infeasible(reason),
+            })
+        }
+    }
+}
+
+/// Whether [`plan_strike`] would succeed on this request, and the same error if not,
+/// without building the trajectory: the strategies' reach check, run on every candidate.
+/// On acceleration-limited axes it solves only the approaches (no pieces, nothing
+/// copied); with a jerk limit on any axis it plans into a scratch trajectory.
+pub fn check_strike<T: Real>(
+    input: &StrikeInput<T>,
+    limits: &GantryLimits<T>,
+) -> Result<(), PlanError> {
+    limits.validate()?;
+    if limits.axes.iter().any(|a| a.jerk_max.is_some()) {
+        let mut scratch = StrikeTrajectory::default();
+        return jerk::plan_strike_jerk_into(input, limits, &mut scratch);
+    }
+    solve(input, limits).map(|_| ())
+}
+
 /// Plans the strike: approach to `input.strike_pose` with `input.strike_velocity` at
 /// exactly `input.t_hit_s`, follow-through, return home, within `limits`.
 ///
@@ -460,9 +508,12 @@ fn build_axis<T: Real>(
 ///   velocity beyond `vel_max`, follow-through or run-up leaving the travel, current state
 ///   unable to stop within the travel);
 /// - [`PlanError::InvalidInput`]: a non-finite value, a time out of range, a current state
-///   or home outside the limits;
-/// - [`PlanError::OutOfRange`] for a jerk limit (not supported yet), and the errors of
-///   [`GantryLimits::validate`].
+///   or home outside the limits (on a jerk-limited axis also `|acc| > acc_max`);
+/// - the errors of [`GantryLimits::validate`].
+///
+/// Axes with `jerk_max = Some(_)` get jerk-limited profiles (see the module docs); with a
+/// jerk limit a current acceleration that carries the velocity beyond `vel_max`, or whose
+/// jerk-limited stop leaves the travel, is `Infeasible`.
 pub fn plan_strike<T: Real>(
     input: &StrikeInput<T>,
     limits: &GantryLimits<T>,
@@ -483,26 +534,10 @@ pub fn plan_strike_into<T: Real>(
 ) -> Result<(), PlanError> {
     limits.validate()?;
     if limits.axes.iter().any(|a| a.jerk_max.is_some()) {
-        return Err(PlanError::OutOfRange(
-            "jerk_max: the strike planner is acceleration-limited; set jerk_max = None",
-        ));
+        return jerk::plan_strike_jerk_into(input, limits, out);
     }
-    let reqs = axis_requests(input, limits)?;
+    let (reqs, apps) = solve(input, limits)?;
     let t_hit = input.t_hit_s;
-    let mut apps = [axis_profile::Approach::default(); AXES];
-    match approaches(&reqs, limits, t_hit, &mut apps) {
-        Ok(()) => {}
-        Err((axis, fail)) => {
-            let reason = fail_msg(fail, axis);
-            return Err(match earliest_time(&reqs, limits, t_hit) {
-                Some(t) => PlanError::TimeInfeasible {
-                    reason,
-                    earliest_t_hit_s: to_f64(t),
-                },
-                None => PlanError::Infeasible(reason),
-            });
-        }
-    };
     let mut t_stopped = T::zero();
     let mut duration = T::zero();
     let per_axis = out
@@ -514,7 +549,7 @@ pub fn plan_strike_into<T: Real>(
         match build_axis(traj, r, a, lim, input.follow_through_s) {
             Ok(stopped) => t_stopped = t_stopped.max(stopped),
             Err(e) => {
-                // Unreachable with STRIKE_PIECES = 8; never leave a half-built plan.
+                // Unreachable with STRIKE_PIECES = 24; never leave a half-built plan.
                 *out = StrikeTrajectory::default();
                 return Err(e);
             }
@@ -537,8 +572,13 @@ pub fn plan_strike_into<T: Real>(
 /// rest after braking, `duration_s` when every axis is home (equal to `t_stopped_s` without
 /// `home`).
 ///
-/// Errors: [`PlanError::InvalidInput`] for non-finite states, [`PlanError::Infeasible`] when
-/// an axis cannot stop within its travel or home is outside it, and the errors of
+/// Axes with a jerk limit brake with the time-optimal jerk-limited change from their
+/// current velocity and acceleration to rest, and return home with the jerk-limited
+/// rest-to-rest profile (≤ 7 pieces).
+///
+/// Errors: [`PlanError::InvalidInput`] for non-finite states (and, with a jerk limit,
+/// `|acc| > acc_max`), [`PlanError::Infeasible`] when an axis cannot stop within its travel
+/// (or, with a jerk limit, its velocity limit) or home is outside it, and the errors of
 /// [`GantryLimits::validate`].
 pub fn plan_stop<T: Real>(
     current: &[AxisState<T>; AXES],
@@ -546,6 +586,9 @@ pub fn plan_stop<T: Real>(
     limits: &GantryLimits<T>,
 ) -> Result<StrikeTrajectory<T>, PlanError> {
     limits.validate()?;
+    if limits.axes.iter().any(|a| a.jerk_max.is_some()) {
+        return jerk::plan_stop_jerk(current, home, limits);
+    }
     let mut out = StrikeTrajectory::default();
     let mut t_stopped = T::zero();
     let mut duration = T::zero();
@@ -612,6 +655,9 @@ fn push_hold<T: Real>(
     traj.push(Piece::from_state(T::zero(), T::zero(), rest, T::zero()))
         .map_err(|_| PlanError::Infeasible("piece capacity of the strike trajectory"))
 }
+
+#[path = "strike_plan_jerk.rs"]
+mod jerk;
 
 #[cfg(test)]
 #[path = "strike_plan_tests.rs"]

@@ -657,8 +657,8 @@ fn trajectory_is_small_and_copy() {
     fn is_copy<C: Copy>() {}
     is_copy::<StrikeTrajectory<f32>>();
     is_copy::<StrikeTrajectory<f64>>();
-    // 5 axes × 18 pieces × 6 scalars (+ lengths, times).
-    assert!(core::mem::size_of::<StrikeTrajectory<f32>>() < 2300);
+    // 5 axes × 24 pieces × 6 scalars (+ lengths, times).
+    assert!(core::mem::size_of::<StrikeTrajectory<f32>>() < 3000);
 }
 
 #[test]
@@ -720,4 +720,25 @@ fn stop_brakes_within_travel_and_returns_home() {
         plan_stop(&current, None, &limits),
         Err(PlanError::InvalidInput(_))
     ));
+}
+
+#[test]
+fn check_strike_agrees_with_plan_strike() {
+    // The reach check must give exactly plan_strike's answer, with and without jerk limits.
+    let limits = limits64();
+    let jerk = limits.with_jerk_max([Some(2000.0), Some(2000.0), Some(1000.0), None, None]);
+    let mut rng = Rng(0x5eed_c4ec_2026_0012);
+    let (mut ok, mut refused) = (0, 0);
+    for k in 0..4000 {
+        let lim = if k % 8 == 0 { &jerk } else { &limits };
+        let input = random_request(&mut rng, lim);
+        let planned = plan_strike(&input, lim).map(|_| ());
+        assert_eq!(check_strike(&input, lim), planned, "{input:?}");
+        if planned.is_ok() {
+            ok += 1;
+        } else {
+            refused += 1;
+        }
+    }
+    assert!(ok > 500 && refused > 500, "{ok} {refused}");
 }

@@ -12,8 +12,8 @@
 //! Every strategy answers "can the robot get there in time within its limits": the point must
 //! lie in the travel box (frame M), the per-axis minimum time from the current pose
 //! ([`min_time_from_rest`]) must fit in the time left, the paddle state must be within the
-//! joint limits, and (by default) the product strike planner [`plan_strike`] must accept the
-//! whole request. A refused point carries [`StrikeError::Infeasible`] with the reason; the
+//! joint limits, and (by default) the product strike planner's check
+//! [`check_strike`](crate::plan::check_strike) must accept the whole request. A refused point carries [`StrikeError::Infeasible`] with the reason; the
 //! fuzzy strategy then moves on to the next point, the plane strategies report it.
 
 use super::candidates::{
@@ -30,7 +30,7 @@ use super::racket::{PaddleState, RacketParams, racket_for};
 use crate::ball::{BallModel, BallState, Table};
 use crate::math::{Real, Vec2, Vec3, lit};
 use crate::motion::AxisState;
-use crate::plan::{AXES, Axis, DEFAULT_HOME, GantryLimits, PlanError, StrikeInput, plan_strike};
+use crate::plan::{AXES, Axis, DEFAULT_HOME, GantryLimits, PlanError, StrikeInput, check_strike};
 
 /// The fixed-height plane of Su's comparison (refs 8-9): z = 0.22 m.
 pub const DEFAULT_STRIKE_HEIGHT_M: f64 = 0.22;
@@ -627,7 +627,7 @@ pub enum OutgoingMethod {
 pub enum ReachCheck {
     /// Travel box, joint limits and the per-axis bound [`min_time_from_rest`] only.
     Bound,
-    /// The bound on every point, then [`plan_strike`] on the point chosen (default).
+    /// The bound on every point, then [`check_strike`](crate::plan::check_strike) on the point chosen (default).
     #[default]
     BoundThenPlanner,
 }
@@ -1208,7 +1208,7 @@ impl<T: Real> Ctx<'_, T> {
         })
     }
 
-    /// The product strike planner on the whole request (when enabled).
+    /// The product strike planner's check on the whole request (when enabled).
     fn check_planner(&self, s: &Strike<T>) -> Result<(), Refusal> {
         if self.params.reach == ReachCheck::Bound {
             return Ok(());
@@ -1221,9 +1221,7 @@ impl<T: Real> Ctx<'_, T> {
             s.time_left_s,
         )
         .with_home(self.robot.home);
-        plan_strike(&input, &self.robot.limits)
-            .map(|_| ())
-            .map_err(|e| Refusal::at(3)(plan_error(e)))
+        check_strike(&input, &self.robot.limits).map_err(|e| Refusal::at(3)(plan_error(e)))
     }
 }
 
