@@ -41,6 +41,10 @@ pub(crate) struct Phase<T: Real> {
     pub dur: T,
     /// Jerk during the phase.
     pub jerk: T,
+    /// Acceleration at the end of the phase, exact by construction (the builder snaps onto
+    /// it, so that rounding in the durations does not leave a residual acceleration that a
+    /// long cruise would integrate).
+    pub a_end: T,
 }
 
 /// A time-optimal jerk-limited velocity change to a state with zero acceleration: jerk
@@ -74,7 +78,7 @@ impl<T: Real> Change<T> {
             let tau = ph.dur;
             x += tau * (v + tau * (half * a + tau * sixth * ph.jerk));
             v += tau * (a + half * ph.jerk * tau);
-            a += ph.jerk * tau;
+            a = ph.a_end;
         }
         x
     }
@@ -111,14 +115,17 @@ pub(crate) fn change<T: Real>(v0: T, a0: T, v1: T, acc: T, jerk: T) -> Change<T>
             Phase {
                 dur: ((peak - a) / jerk).max(T::zero()),
                 jerk: dir * jerk,
+                a_end: dir * peak,
             },
             Phase {
                 dur: hold,
                 jerk: T::zero(),
+                a_end: dir * peak,
             },
             Phase {
                 dur: peak / jerk,
                 jerk: -dir * jerk,
+                a_end: T::zero(),
             },
         ],
         peak,
@@ -127,17 +134,117 @@ pub(crate) fn change<T: Real>(v0: T, a0: T, v1: T, acc: T, jerk: T) -> Change<T>
     }
 }
 
-/// A jerk-limited approach: change to `vc`, cruise, change to the strike velocity.
+/// Most phases of an approach profile: two members of 7 phases blended (≤ 13).
+pub(crate) const PROFILE_PHASES: usize = 14;
+
+/// An approach: constant-jerk phases from the start state, `len` of them used.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub(crate) struct JerkApproach<T: Real> {
-    /// Cruise velocity.
-    pub vc: T,
-    /// `(v0, a0) → (vc, 0)`.
-    pub first: Change<T>,
-    /// Cruise duration at `vc`, s.
-    pub cruise: T,
-    /// `(vc, 0) → (v1, 0)`.
-    pub last: Change<T>,
+pub(crate) struct Profile<T: Real> {
+    /// The phases (the first `len`).
+    pub phases: [Phase<T>; PROFILE_PHASES],
+    /// Number of phases used.
+    pub len: usize,
+}
+
+impl<T: Real> Profile<T> {
+    /// Appends a phase (skipped when `dur <= 0`; dropped beyond the capacity, which the
+    /// constructions here never reach).
+    #[inline]
+    fn push(&mut self, dur: T, jerk: T, a_end: T) {
+        if dur > T::zero()
+            && let Some(slot) = self.phases.get_mut(self.len)
+        {
+            *slot = Phase { dur, jerk, a_end };
+            self.len += 1;
+        }
+    }
+
+    /// Appends the phases of a change.
+    #[inline]
+    fn push_change(&mut self, c: &Change<T>) {
+        for ph in &c.phases {
+            self.push(ph.dur, ph.jerk, ph.a_end);
+        }
+    }
+
+    /// The phases used.
+    pub fn used(&self) -> &[Phase<T>] {
+        self.phases.get(..self.len).unwrap_or(&[])
+    }
+
+    /// `true` when the profile started in `(p0, v0, a0)` stays in `[lo, hi]`.
+    fn inside(&self, p0: T, v0: T, a0: T, lo: T, hi: T) -> bool {
+        let half = lit::<T>(0.5);
+        let sixth = lit::<T>(1.0 / 6.0);
+        let (mut p, mut v, mut a) = (p0, v0, a0);
+        for ph in self.used() {
+            if !phase_inside(p, v, a, ph.jerk, ph.dur, lo, hi) {
+                return false;
+            }
+            let tau = ph.dur;
+            p += tau * (v + tau * (half * a + tau * sixth * ph.jerk));
+            v += tau * (a + half * ph.jerk * tau);
+            a = ph.a_end;
+        }
+        true
+    }
+}
+
+/// `λ·a + (1 − λ)·b`: the jerk of the blend is the blend of the jerks, on the union of the
+/// phase boundaries. Both start in the same state and last the same time, so the blend is
+/// admissible (the limits are convex and the motion is linear in the jerk) and ends in the
+/// blend of the two end states.
+fn blend<T: Real>(a: &Profile<T>, b: &Profile<T>, lam: T, a0: T) -> Profile<T> {
+    let mut out = Profile::default();
+    let (pa, pb) = (a.used(), b.used());
+    let (mut i, mut j) = (0usize, 0usize);
+    let dur = |p: &[Phase<T>], k: usize| p.get(k).map_or(T::zero(), |ph| ph.dur);
+    let jerk = |p: &[Phase<T>], k: usize| p.get(k).map_or(T::zero(), |ph| ph.jerk);
+    let a_end = |p: &[Phase<T>], k: usize, prev: T| p.get(k).map_or(prev, |ph| ph.a_end);
+    // Remaining time in the current phase of each, and the acceleration at its start.
+    let (mut ra, mut rb) = (dur(pa, 0), dur(pb, 0));
+    let (mut sa, mut sb) = (a0, a0);
+    let (mut ea, mut eb) = (T::zero(), T::zero());
+    let mu = T::one() - lam;
+    for _ in 0..(PROFILE_PHASES + 2) {
+        if i >= pa.len() && j >= pb.len() {
+            break;
+        }
+        let (ja, jb) = (jerk(pa, i), jerk(pb, j));
+        let a_done = j >= pb.len() || (i < pa.len() && ra <= rb);
+        let b_done = i >= pa.len() || (j < pb.len() && rb <= ra);
+        let step = if a_done { ra } else { rb };
+        let acc_a = if a_done {
+            a_end(pa, i, sa)
+        } else {
+            sa + ja * (ea + step)
+        };
+        let acc_b = if b_done {
+            a_end(pb, j, sb)
+        } else {
+            sb + jb * (eb + step)
+        };
+        out.push(step, lam * ja + mu * jb, lam * acc_a + mu * acc_b);
+        if a_done {
+            sa = acc_a;
+            ea = T::zero();
+            i += 1;
+            ra = dur(pa, i);
+        } else {
+            ra -= step;
+            ea += step;
+        }
+        if b_done {
+            sb = acc_b;
+            eb = T::zero();
+            j += 1;
+            rb = dur(pb, j);
+        } else {
+            rb -= step;
+            eb += step;
+        }
+    }
+    out
 }
 
 /// Bisection between `f_end` (where `pred` is false) and `t_end` (where it is true), in
@@ -168,6 +275,53 @@ pub(crate) fn bisect<T: Real>(
     (f_end, t_end)
 }
 
+/// Safeguarded regula falsi (the Illinois variant) between `x_f`, where `f > 0`, and `x_t`,
+/// where `f <= 0`, in either order, to width `tol` or at most [`MAX_ITER`] steps; a step
+/// that would leave the bracket is a bisection. Returns `(f > 0 side, f <= 0 side)`. Used
+/// where `f` is continuous and piecewise smooth: it converges in ~10 steps instead of ~50.
+pub(crate) fn root<T: Real>(mut x_f: T, mut x_t: T, tol: T, f: impl Fn(T) -> T) -> (T, T) {
+    let half = lit::<T>(0.5);
+    let mut ff = f(x_f);
+    let mut ft = f(x_t);
+    if !(ff > T::zero() && ft <= T::zero()) {
+        return (x_f, x_t);
+    }
+    let mut side = 0i8;
+    for _ in 0..MAX_ITER {
+        if (x_t - x_f).abs() <= tol {
+            break;
+        }
+        let (lo, hi) = (x_f.min(x_t), x_f.max(x_t));
+        let mut x = x_t - ft * (x_t - x_f) / (ft - ff);
+        if !(x > lo && x < hi) {
+            x = (x_f + x_t) * half;
+            if !(x > lo && x < hi) {
+                break;
+            }
+        }
+        let fx = f(x);
+        if fx <= T::zero() {
+            x_t = x;
+            ft = fx;
+            if side < 0 {
+                ff *= half;
+            }
+            side = -1;
+            if fx == T::zero() {
+                break;
+            }
+        } else {
+            x_f = x;
+            ff = fx;
+            if side > 0 {
+                ft *= half;
+            }
+            side = 1;
+        }
+    }
+    (x_f, x_t)
+}
+
 /// Velocity resolution of the bisections on `vc`.
 #[inline]
 fn tol_vc<T: Real>(vmax: T) -> T {
@@ -183,24 +337,25 @@ fn domain<T: Real>(v0: T, a0: T, v1: T, t: T, lim: &AxisLimits<T>, jerk: T) -> [
     // so that the profile ends at `t` (a tolerance here is an error in the hit, ~v·tol).
     let tt = t;
     let tol = tol_vc(vmax);
-    let ok = |x: T| {
+    let excess = |x: T| {
         change(v0, a0, x, acc, jerk).duration() + change(x, T::zero(), v1, acc, jerk).duration()
-            <= tt
+            - tt
     };
+    let ok = |x: T| excess(x) <= T::zero();
     let vs = settle_velocity(v0, a0, jerk).max(-vmax).min(vmax);
     let (lo, hi) = (vs.min(v1), vs.max(v1));
     let left = || {
         if ok(-vmax) {
             -vmax
         } else {
-            bisect(-vmax, lo, tol, ok).1
+            root(-vmax, lo, tol, excess).1
         }
     };
     let right = || {
         if ok(vmax) {
             vmax
         } else {
-            bisect(vmax, hi, tol, ok).1
+            root(vmax, hi, tol, excess).1
         }
     };
     match (ok(lo), ok(hi)) {
@@ -224,13 +379,13 @@ fn domain<T: Real>(v0: T, a0: T, v1: T, t: T, lim: &AxisLimits<T>, jerk: T) -> [
             if ok(m) {
                 [Some((left(), right())), None]
             } else {
-                let x1 = bisect(m, lo, tol, ok).1;
-                let x2 = bisect(m, hi, tol, ok).1;
+                let x1 = root(m, lo, tol, excess).1;
+                let x2 = root(m, hi, tol, excess).1;
                 [Some((left(), x1)), Some((x2, right()))]
             }
         }
-        (true, false) => [Some((left(), bisect(hi, lo, tol, ok).1)), None],
-        (false, true) => [Some((bisect(lo, hi, tol, ok).1, right())), None],
+        (true, false) => [Some((left(), root(hi, lo, tol, excess).1)), None],
+        (false, true) => [Some((root(lo, hi, tol, excess).1, right())), None],
         (false, false) => [None, None],
     }
 }
@@ -281,7 +436,7 @@ fn change_inside<T: Real>(c: &Change<T>, st: &mut (T, T, T), lo: T, hi: T) -> bo
         *st = (
             p + tau * (v + tau * (half * a + tau * sixth * ph.jerk)),
             v + tau * (a + half * ph.jerk * tau),
-            a + ph.jerk * tau,
+            ph.a_end,
         );
     }
     st.1 = c.v_to;
@@ -302,9 +457,125 @@ pub(crate) fn change_in_travel<T: Real>(
     change_inside(c, &mut (p0, v0, a0), lim.min - tol, lim.max + tol)
 }
 
+/// The hesitation members (when `a0` already points the way the velocity must change):
+/// ramp the acceleration back towards 0 for `τ`, then the time-optimal change to
+/// `(v1, 0)`, then a cruise at `v1` to exactly `t`. `τ = 0` is the time-optimal change, the
+/// largest `τ` (bisection) leaves no cruise; these cover more distance (in the direction
+/// of `v0`) than every cruise member near the minimum time.
+#[derive(Clone, Copy, Debug)]
+struct Hesitation<T: Real> {
+    v0: T,
+    a0: T,
+    v1: T,
+    t: T,
+    acc: T,
+    /// Jerk of the hesitation phase, `−dir · jerk_max`.
+    j: T,
+    jerk: T,
+    /// The largest `τ`.
+    tau_max: T,
+}
+
+impl<T: Real> Hesitation<T> {
+    fn new(v0: T, a0: T, v1: T, t: T, lim: &AxisLimits<T>, jerk: T) -> Option<Self> {
+        let acc = lim.acc_max;
+        let s = change(v0, a0, v1, acc, jerk).dir;
+        if s * a0 <= T::zero() {
+            return None;
+        }
+        let mut me = Self {
+            v0,
+            a0,
+            v1,
+            t,
+            acc,
+            j: -s * jerk,
+            jerk,
+            tau_max: T::zero(),
+        };
+        let tau0 = a0.abs() / jerk;
+        if me.duration(T::zero()) > t {
+            return None;
+        }
+        me.tau_max = if me.duration(tau0) <= t {
+            tau0
+        } else {
+            let tol = lit::<T>(4.0) * T::default_epsilon() * (T::one() + tau0);
+            root(tau0, T::zero(), tol, |x| me.duration(x) - t).1
+        };
+        Some(me)
+    }
+
+    /// State after hesitating for `tau`.
+    #[inline]
+    fn state(&self, tau: T) -> (T, T) {
+        let half = lit::<T>(0.5);
+        (
+            self.v0 + tau * (self.a0 + half * self.j * tau),
+            self.a0 + self.j * tau,
+        )
+    }
+
+    /// Time of hesitation and change (without the final cruise).
+    #[inline]
+    fn duration(&self, tau: T) -> T {
+        let (v, a) = self.state(tau);
+        tau + change(v, a, self.v1, self.acc, self.jerk).duration()
+    }
+
+    /// Displacement of the member `tau`.
+    #[inline]
+    fn displacement(&self, tau: T) -> T {
+        let half = lit::<T>(0.5);
+        let sixth = lit::<T>(1.0 / 6.0);
+        let (v, a) = self.state(tau);
+        let c = change(v, a, self.v1, self.acc, self.jerk);
+        let x = tau * (self.v0 + tau * (half * self.a0 + tau * sixth * self.j));
+        x + c.displacement(v, a) + self.v1 * (self.t - tau - c.duration())
+    }
+
+    /// The member `tau`.
+    fn profile(&self, tau: T) -> Profile<T> {
+        let (v, a) = self.state(tau);
+        let c = change(v, a, self.v1, self.acc, self.jerk);
+        let mut p = Profile::default();
+        p.push(tau, self.j, a);
+        p.push_change(&c);
+        p.push(self.t - tau - c.duration(), T::zero(), T::zero());
+        p
+    }
+}
+
+/// The displacement of the cruise member `vc` (see [`member`]).
+#[inline]
+fn member_f<T: Real>(v0: T, a0: T, vc: T, v1: T, t: T, acc: T, jerk: T) -> T {
+    let first = change(v0, a0, vc, acc, jerk);
+    let last = change(vc, T::zero(), v1, acc, jerk);
+    let cruise = t - first.duration() - last.duration();
+    first.displacement(v0, a0) + last.displacement(vc, T::zero()) + vc * cruise
+}
+
+/// A cruise member: change to `vc`, cruise, change to `v1`, and its displacement.
+#[inline]
+fn member<T: Real>(v0: T, a0: T, vc: T, v1: T, t: T, acc: T, jerk: T) -> (Profile<T>, T) {
+    let first = change(v0, a0, vc, acc, jerk);
+    let last = change(vc, T::zero(), v1, acc, jerk);
+    let cruise = t - first.duration() - last.duration();
+    let f = first.displacement(v0, a0) + last.displacement(vc, T::zero()) + vc * cruise;
+    let mut p = Profile::default();
+    p.push_change(&first);
+    p.push(cruise, T::zero(), T::zero());
+    p.push_change(&last);
+    (p, f)
+}
+
 /// From `(p0, v0, a0)` to `(p1, v1, 0)` in exactly `t` within the axis's limits and jerk
 /// `jerk` (see the module docs). `|v0|, |v1| <= vel_max`, `|a0| <= acc_max`, `p0, p1` in the
 /// travel and `|settle_velocity(v0, a0)| <= vel_max` are the caller's.
+///
+/// First a single cruise member whose displacement is `p1 − p0`; else the blend of the two
+/// members (interval ends of the domain, or the hesitation member) whose displacements
+/// bracket it most tightly and that stay in the travel.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn approach<T: Real>(
     p0: T,
@@ -315,37 +586,33 @@ pub(crate) fn approach<T: Real>(
     t: T,
     lim: &AxisLimits<T>,
     jerk: T,
-) -> Result<JerkApproach<T>, AxisFail> {
+) -> Result<Profile<T>, AxisFail> {
     if !(t.is_finite() && t > T::zero()) {
         return Err(AxisFail::TooShort);
     }
     let acc = lim.acc_max;
     let tol_p = tol_pos(lim);
     let d = p1 - p0;
-    let build = |vc: T| {
-        let first = change(v0, a0, vc, acc, jerk);
-        let last = change(vc, T::zero(), v1, acc, jerk);
-        let cruise = t - first.duration() - last.duration();
-        let f = first.displacement(v0, a0) + last.displacement(vc, T::zero()) + vc * cruise;
-        (
-            JerkApproach {
-                vc,
-                first,
-                cruise: cruise.max(T::zero()),
-                last,
-            },
-            f,
-        )
-    };
+    let f_of = |vc: T| member_f(v0, a0, vc, v1, t, acc, jerk);
     let doms = domain(v0, a0, v1, t, lim, jerk);
     if doms.iter().all(Option::is_none) {
         return Err(AxisFail::TooShort);
     }
+    let lo = lim.min - tol_p;
+    let hi = lim.max + tol_p;
     let tol = tol_vc(lim.vel_max);
     let mut fail = AxisFail::Unreachable;
-    for (a, b) in doms.into_iter().flatten() {
-        let fa = build(a).1;
-        let fb = build(b).1;
+    // Cruise velocities at the interval ends and their displacements.
+    let mut ends: [Option<(T, T)>; 4] = [None; 4];
+    for (k, (a, b)) in doms.into_iter().flatten().enumerate() {
+        let fa = f_of(a);
+        let fb = f_of(b);
+        if let Some(slot) = ends.get_mut(2 * k) {
+            *slot = Some((a, fa));
+        }
+        if let Some(slot) = ends.get_mut(2 * k + 1) {
+            *slot = Some((b, fb));
+        }
         if !(d >= fa.min(fb) - tol_p && d <= fa.max(fb) + tol_p) {
             continue;
         }
@@ -355,30 +622,75 @@ pub(crate) fn approach<T: Real>(
         } else if (d >= fb) == up {
             b
         } else {
-            let (x0, x1) = bisect(a, b, tol, |x| (build(x).1 >= d) == up);
+            let sgn = if up { T::one() } else { -T::one() };
+            let (x0, x1) = root(a, b, tol, |x| sgn * (d - f_of(x)));
             // The end closer to d.
-            if (build(x0).1 - d).abs() <= (build(x1).1 - d).abs() {
+            if (f_of(x0) - d).abs() <= (f_of(x1) - d).abs() {
                 x0
             } else {
                 x1
             }
         };
-        let (app, _) = build(vc);
-        let lo = lim.min - tol_p;
-        let hi = lim.max + tol_p;
-        let mut st = (p0, v0, a0);
-        if !change_inside(&app.first, &mut st, lo, hi) {
+        let first = change(v0, a0, vc, acc, jerk);
+        if !change_inside(&first, &mut (p0, v0, a0), lo, hi) {
             fail = AxisFail::CannotStop;
             continue;
         }
-        st.0 += app.vc * app.cruise;
-        if !change_inside(&app.last, &mut st, lo, hi) {
+        let (prof, _) = member(v0, a0, vc, v1, t, acc, jerk);
+        if !prof.inside(p0, v0, a0, lo, hi) {
             fail = AxisFail::RunUp;
             continue;
         }
-        return Ok(app);
+        return Ok(prof);
     }
-    Err(fail)
+    let hes = Hesitation::new(v0, a0, v1, t, lim, jerk);
+    if let Some(h) = &hes {
+        let (f0, f1) = (h.displacement(T::zero()), h.displacement(h.tau_max));
+        if d >= f0.min(f1) - tol_p && d <= f0.max(f1) + tol_p {
+            let up = f1 >= f0;
+            let tol_t = lit::<T>(4.0) * T::default_epsilon() * (T::one() + h.tau_max);
+            let sgn = if up { T::one() } else { -T::one() };
+            let (x0, x1) = root(T::zero(), h.tau_max, tol_t, |x| {
+                sgn * (d - h.displacement(x))
+            });
+            let tau = if (h.displacement(x0) - d).abs() <= (h.displacement(x1) - d).abs() {
+                x0
+            } else {
+                x1
+            };
+            let prof = h.profile(tau);
+            if prof.inside(p0, v0, a0, lo, hi) {
+                return Ok(prof);
+            }
+        }
+    }
+    let candidates = ends
+        .into_iter()
+        .flatten()
+        .map(|(vc, f)| (member(v0, a0, vc, v1, t, acc, jerk).0, f))
+        .chain(hes.map(|h| (h.profile(h.tau_max), h.displacement(h.tau_max))));
+    // The tightest bracket of d among the members inside the travel.
+    let mut below: Option<(Profile<T>, T)> = None;
+    let mut above: Option<(Profile<T>, T)> = None;
+    for (p, f) in candidates {
+        if f <= d && below.is_none_or(|(_, g)| f > g) && p.inside(p0, v0, a0, lo, hi) {
+            below = Some((p, f));
+        }
+        if f >= d && above.is_none_or(|(_, g)| f < g) && p.inside(p0, v0, a0, lo, hi) {
+            above = Some((p, f));
+        }
+    }
+    match (below, above) {
+        (Some((pb, fb)), Some((pa, fa))) => {
+            let lam = if fa > fb {
+                (fa - d) / (fa - fb)
+            } else {
+                T::one()
+            };
+            Ok(blend(&pb, &pa, lam.max(T::zero()).min(T::one()), a0))
+        }
+        _ => Err(fail),
+    }
 }
 
 /// The time-optimal jerk-limited move from rest at `from` to rest at `to`:
@@ -475,19 +787,9 @@ mod tests {
         assert!((c.duration() - 2.0 * (0.001f64).sqrt()).abs() < 1e-12);
     }
 
-    fn end_of(p0: f64, v0: f64, a0: f64, app: &JerkApproach<f64>) -> (f64, f64, f64, f64) {
+    fn end_of(p0: f64, v0: f64, a0: f64, app: &Profile<f64>) -> (f64, f64, f64, f64) {
         let (mut p, mut v, mut a, mut t) = (p0, v0, a0, 0.0);
-        let cruise = [Phase {
-            dur: app.cruise,
-            jerk: 0.0,
-        }];
-        for ph in app
-            .first
-            .phases
-            .iter()
-            .chain(cruise.iter())
-            .chain(app.last.phases.iter())
-        {
+        for ph in app.used() {
             let s = ph.dur;
             p += s * (v + s * (0.5 * a + s * ph.jerk / 6.0));
             v += s * (a + 0.5 * ph.jerk * s);
@@ -514,7 +816,7 @@ mod tests {
                 (p - p1).abs() < 1e-9 && (v - v1).abs() < 1e-9 && a.abs() < 1e-9,
                 "{p} {v} {a} {app:?}"
             );
-            assert!((tt - t).abs() < 1e-9 && app.vc.abs() <= 4.0);
+            assert!((tt - t).abs() < 1e-9);
         }
         assert_eq!(
             approach(0.0, 0.0, 0.0, 2.0, 0.0, 0.5, &lim, jerk),

@@ -13,7 +13,7 @@
 //! relative; the time returned is one at which the full planner succeeded. A feasible
 //! window shorter than a scan step can be stepped over (then a later time is reported).
 
-use super::super::jerk_profile::{self as jp, Change, JerkApproach};
+use super::super::jerk_profile::{self as jp, Change, Profile};
 use super::*;
 
 /// Longest scan of the earliest-time search (more than the ~160 steps to `MAX_TIME_S`).
@@ -31,12 +31,12 @@ const MSG_OVERSPEED: [&str; AXES] = [
 #[derive(Clone, Copy, Debug)]
 enum AxisApproach<T: Real> {
     Acc(axis_profile::Approach<T>),
-    Jerk(JerkApproach<T>),
+    Jerk(Profile<T>),
 }
 
 impl<T: Real> Default for AxisApproach<T> {
     fn default() -> Self {
-        AxisApproach::Jerk(JerkApproach::default())
+        AxisApproach::Jerk(Profile::default())
     }
 }
 
@@ -195,6 +195,7 @@ fn push_change<T: Real>(
 ) -> Result<(), PlanError> {
     for ph in &c.phases {
         push_jerk_phase(traj, state, t, ph.dur, ph.jerk)?;
+        state.acc = ph.a_end;
     }
     state.vel = c.v_to;
     state.acc = T::zero();
@@ -222,7 +223,7 @@ fn build_axis_jerk<T: Real>(
     traj: &mut AxisTrajectory<T, STRIKE_PIECES>,
     r: &AxisRequest<T>,
     a0: T,
-    app: &JerkApproach<T>,
+    app: &Profile<T>,
     lim: &AxisLimits<T>,
     jerk: T,
     follow_through_s: T,
@@ -234,9 +235,13 @@ fn build_axis_jerk<T: Real>(
         acc: a0,
     };
     let mut t = T::zero();
-    push_change(traj, &mut s, &mut t, &app.first)?;
-    push_jerk_phase(traj, &mut s, &mut t, app.cruise, T::zero())?;
-    push_change(traj, &mut s, &mut t, &app.last)?;
+    for ph in app.used() {
+        push_jerk_phase(traj, &mut s, &mut t, ph.dur, ph.jerk)?;
+        s.acc = ph.a_end;
+    }
+    // The approach ends at the strike velocity with zero acceleration up to rounding.
+    s.vel = r.v1;
+    s.acc = T::zero();
     if r.v1 != T::zero() {
         push_jerk_phase(traj, &mut s, &mut t, follow_through_s, T::zero())?;
         let brake = jp::change(r.v1, T::zero(), T::zero(), lim.acc_max, jerk);
@@ -291,7 +296,7 @@ pub(super) fn plan_strike_jerk_into<T: Real>(
         match built {
             Ok(stopped) => t_stopped = t_stopped.max(stopped),
             Err(e) => {
-                // Unreachable with STRIKE_PIECES = 18; never leave a half-built plan.
+                // Unreachable with STRIKE_PIECES = 24; never leave a half-built plan.
                 *out = StrikeTrajectory::default();
                 return Err(e);
             }

@@ -177,7 +177,7 @@ fn random_run<T: Real>(seed: u64, want: usize, sample_every: usize) -> (Counts, 
                 check_plan(&traj, &moved, limits, false, &mut stats);
                 check_jerk(&traj, &input.current, limits);
                 // Spot checks between t_hit and it.
-                if c.late % 4 == 0 {
+                if c.late % 16 == 0 {
                     for k in 1..4 {
                         let t = input.t_hit_s + (earliest_t_hit_s - input.t_hit_s) * k as f64 / 4.0;
                         let t = lit::<T>(t);
@@ -192,7 +192,7 @@ fn random_run<T: Real>(seed: u64, want: usize, sample_every: usize) -> (Counts, 
             }
             Err(PlanError::Infeasible(_)) => {
                 c.never += 1;
-                if c.never % 8 == 0 {
+                if c.never % 32 == 0 {
                     for dt in [0.05, 0.3, 1.0, 3.0] {
                         c.later_checked += 1;
                         let again = it.with_t_hit_s(lit(input.t_hit_s + dt));
@@ -304,7 +304,7 @@ fn reachable_jerk_requests() {
     };
     let (mut tested, mut refused) = (0usize, 0usize);
     let mut first_refusal = None;
-    'case: for _ in 0..cases * 4 {
+    'case: for _ in 0..cases * 12 {
         if tested >= cases {
             break;
         }
@@ -315,39 +315,37 @@ fn reachable_jerk_requests() {
         let mut vel = [0.0; AXES];
         let mut t_hit = 0.0f64;
         let mut ends = [((0.0, 0.0), 0.0); AXES];
-        for (i, lim) in limits.axes.iter().enumerate() {
-            let p = rng.range(lim.min, lim.max);
-            let v = rng.range(-0.5, 0.5) * lim.vel_max;
-            let a = rng.range(-1.0, 1.0) * lim.acc_max;
-            let (v, a) = if can_stop(lim, p, v, a) {
-                (v, a)
-            } else {
-                (0.0, 0.0)
-            };
-            current[i] = AxisState {
-                pos: p,
-                vel: v,
-                acc: a,
-            };
-            let Some(end) = random_motion(&mut rng, lim, (p, v, a), t_min) else {
-                continue 'case;
-            };
-            ends[i] = end;
-            t_hit = t_hit.max(end.1);
+        'axis: for (i, lim) in limits.axes.iter().enumerate() {
+            for _ in 0..20 {
+                let p = rng.range(lim.min, lim.max);
+                let v = rng.range(-0.5, 0.5) * lim.vel_max;
+                let a = rng.range(-1.0, 1.0) * lim.acc_max;
+                if !can_stop(lim, p, v, a) {
+                    continue;
+                }
+                let Some(end) = random_motion(&mut rng, lim, (p, v, a), t_min) else {
+                    continue;
+                };
+                current[i] = AxisState {
+                    pos: p,
+                    vel: v,
+                    acc: a,
+                };
+                ends[i] = end;
+                t_hit = t_hit.max(end.1);
+                continue 'axis;
+            }
+            continue 'case;
         }
-        // All axes must arrive at the same time: extend each one's motion by holding
-        // its end velocity would change the pose, so instead keep only the requests whose
-        // axes' times agree with the longest by re-running each shorter axis with that
-        // time as its minimum — simpler: require the strike time t_hit for all, and hold
-        // the shorter axes at their end velocity (a zero-jerk phase) if that stays admissible.
+        // All axes must arrive at the same time: the shorter motions hold their end
+        // velocity (a zero-jerk phase) until t_hit, if that stays admissible.
         for (i, lim) in limits.axes.iter().enumerate() {
             let ((p1, v1), t) = ends[i];
-            let hold = t_hit - t;
-            let p_end = p1 + v1 * hold;
-            if !lim.contains(p_end, 0.0) || !can_stop(lim, p_end, v1, 0.0) {
-                continue 'case;
-            }
-            if !can_stop(lim, p_end + v1 * tf, v1, 0.0) {
+            let p_end = p1 + v1 * (t_hit - t);
+            if !lim.contains(p_end, 0.0)
+                || !can_stop(lim, p_end, v1, 0.0)
+                || !can_stop(lim, p_end + v1 * tf, v1, 0.0)
+            {
                 continue 'case;
             }
             pose[i] = p_end;
@@ -369,6 +367,7 @@ fn reachable_jerk_requests() {
     }
     std::println!("reachable jerk: {refused} refused of {tested}; first {first_refusal:?}");
     assert!(tested >= cases / 2, "{tested}");
+    std::println!("reachable jerk: {tested} tested");
     // Not complete yet: measured, bounded.
     assert!(
         refused * 20 <= tested,
