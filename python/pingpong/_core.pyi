@@ -1,10 +1,9 @@
 """Type stubs of the Rust extension ``pingpong._core`` (f64)."""
 
-from typing import Any, Literal, final
+from typing import Any, Literal, Self, final
 
 import numpy as np
 import numpy.typing as npt
-from typing_extensions import Self
 
 # The extension's classes are pyo3 classes: not subclassable (@final); their constructors are
 # `__new__` (pyo3 #[new]). Defaults that are Rust constants show as `...` in the runtime

@@ -523,3 +523,22 @@ def test_default_states_path_errors_are_file_not_found(tmp_path: Path, monkeypat
         data.default_states_path()
     with pytest.raises(FileNotFoundError):
         data.default_states_path("no-such-file.json")
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(
+    strike=st.lists(st.one_of(st.sampled_from(["nan", "inf", "-inf", "x", "", "1e400", "0.1", "0.5", "0.25"]), st.floats().map(repr)), min_size=3, max_size=3),
+    t_hit=st.one_of(st.sampled_from(["0", "-1", "nan", "inf", "x", "0.4", "1e-300"]), st.floats().map(repr)),
+)
+def test_the_cli_plan_exits_cleanly_on_any_numbers(strike: list[str], t_hit: str, capsys: pytest.CaptureFixture[str]) -> None:
+    from pingpong.__main__ import main
+
+    try:
+        code = main(["plan", "--strike", *strike, "--t-hit", t_hit])
+    except SystemExit as e:  # argparse: a usage error
+        code = int(e.code or 0)
+        assert code == 2
+    out = capsys.readouterr()
+    assert code in (0, 1, 2) and "Traceback" not in out.err
+    if code == 0:
+        assert "t_hit" in out.out and "nan" not in out.out
