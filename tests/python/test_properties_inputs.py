@@ -257,7 +257,7 @@ CASES: list[Case] = [
             follow_through_s=Num((-0.1,)),
         ),
     ),
-    Case("plan_strike limits", pingpong.plan_strike, dict(current_state=HOME_STATE, strike_pose=[0.1, 0.5, 0.25, 0, 0], paddle_velocity=[0.0, 2.0, 0.3], t_hit_s=0.4, limits=pingpong.default_limits()), dict(limits=Arr((5, 4), optional=True))),
+    Case("plan_strike limits", pingpong.plan_strike, dict(current_state=HOME_STATE, strike_pose=[0.1, 0.5, 0.25, 0, 0], paddle_velocity=[0.0, 2.0, 0.3], t_hit_s=0.4, limits=pingpong.default_limits()), dict(limits=Arr((5, 4), also=((5, 5),), optional=True))),  # (5, 5): with jerk_max
     Case("StrikeTrajectory.sample", _method(_traj, "sample"), dict(t=0.2), dict(t=Num())),
     Case("StrikeTrajectory.sample_many", _method(_traj, "sample_many"), dict(ts=[0.0, 0.2]), dict(ts=Arr((None,)))),
     Case("StrikeTrajectory.pieces", _method(_traj, "pieces"), dict(axis=1), dict(axis=Int((-1, 5)))),
