@@ -107,6 +107,7 @@ def plan_strike(
     strike_pose: list[float],
     strike_velocity: list[float],
     t_hit_s: float,
+    # (5, 4) min, max, vel_max, acc_max, or (5, 5) plus jerk_max (inf = no jerk limit)
     limits: npt.NDArray[np.float64] | None = None,
     home: list[float] | None = None,
     follow_through_s: float = ...,  # DEFAULT_FOLLOW_THROUGH_S (0.02)

@@ -42,6 +42,10 @@ AXIS_NAMES = ("X", "Y", "Z", "S", "P")
 #: Columns of the (5, 4) limits array.
 LIMIT_COLUMNS = ("min", "max", "vel_max", "acc_max")
 
+#: Columns of the (5, 5) limits array with jerk limits: :data:`LIMIT_COLUMNS` and
+#: ``jerk_max`` (m/s³ or rad/s³; ``inf`` = no jerk limit on that axis).
+LIMIT_COLUMNS_JERK = LIMIT_COLUMNS + ("jerk_max",)
+
 #: Columns of :meth:`StrikeTrajectory.pieces`.
 PIECE_COLUMNS = ("t0", "duration", "c0", "c1", "c2", "c3")
 
@@ -270,29 +274,68 @@ def default_limits() -> FloatArray:
     return np.array(_core.default_limits(), dtype=np.float64)
 
 
+def _jerk_value(x: Any, name: str) -> float:
+    """A ``jerk_max`` value: a real number > 0, or ``inf`` for none."""
+    if isinstance(x, (str, bytes, bool)) or not isinstance(x, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} must be a real number, got {type(x).__name__}")
+    j = float(x)
+    if not (j > 0.0):  # also NaN
+        raise ValueError(f"{name}: jerk_max must be > 0 or inf (none), got {j}")
+    return j
+
+
+def _limits_with_jerk(x: Any, name: str, shape: tuple[int, ...]) -> FloatArray:
+    """``x`` of ``shape`` with 4 or 5 in its last place (the 5th column ``jerk_max``, which
+    may be ``inf``) as a float64 array whose last dimension is 5 (``inf`` added)."""
+    if isinstance(x, (str, bytes)):
+        raise TypeError(f"{name} must be numeric, not {type(x).__name__}")
+    try:
+        raw = np.asarray(x)
+    except (TypeError, ValueError) as e:  # ragged nested lists
+        raise ValueError(f"{name} is not a regular array: {e}") from e
+    if raw.dtype.kind not in "fiu":
+        raise TypeError(f"{name} must be a real numeric array, got dtype {raw.dtype}")
+    raw = np.asarray(raw, dtype=np.float64, order="C")
+    if raw.shape not in (shape + (4,), shape + (5,)):
+        want = " or ".join(str(shape + (k,)).replace(",)", ",)") for k in (4, 5))
+        raise ValueError(f"{name} must have shape {want}, got {raw.shape}")
+    base = as_float_array(np.ascontiguousarray(raw[..., :4]), name, shape + (4,))
+    if raw.shape[-1] == 5:
+        jerk = raw[..., 4]
+        if not np.all(jerk > 0.0):  # also NaN
+            raise ValueError(f"{name}: jerk_max must be > 0 or inf (none), got {jerk.tolist()}")
+    else:
+        jerk = np.full(shape, np.inf)
+    return np.ascontiguousarray(np.concatenate([base, np.asarray(jerk)[..., None]], axis=-1))
+
+
 def _limits(limits: Any) -> FloatArray | None:
-    """Validates ``limits`` (None, (5, 4) array-like, or a mapping) into a (5, 4) array."""
+    """Validates ``limits`` (None, (5, 4) or (5, 5) array-like, or a mapping) into a (5, 5)
+    array (columns :data:`LIMIT_COLUMNS_JERK`, ``inf`` jerk = none)."""
     if limits is None:
         return None
     if isinstance(limits, Mapping):
-        out = default_limits()
+        out = np.column_stack([default_limits(), np.full(5, np.inf)])
         for axis, value in limits.items():
             if axis not in AXIS_NAMES:
                 raise ValueError(f"limits: unknown axis {axis!r}; axes are {', '.join(AXIS_NAMES)}")
             row = AXIS_NAMES.index(axis)
             if isinstance(value, Mapping):
                 for key, x in value.items():
-                    if key not in LIMIT_COLUMNS:
+                    if key not in LIMIT_COLUMNS_JERK:
                         raise ValueError(
-                            f"limits[{axis!r}]: unknown key {key!r}; keys are {', '.join(LIMIT_COLUMNS)}"
+                            f"limits[{axis!r}]: unknown key {key!r}; keys are {', '.join(LIMIT_COLUMNS_JERK)}"
                         )
-                    out[row, LIMIT_COLUMNS.index(key)] = as_float(x, f"limits[{axis!r}][{key!r}]")
+                    where = f"limits[{axis!r}][{key!r}]"
+                    out[row, LIMIT_COLUMNS_JERK.index(key)] = (
+                        _jerk_value(x, where) if key == "jerk_max" else as_float(x, where)
+                    )
             else:
-                out[row] = as_float_array(value, f"limits[{axis!r}]", (4,))
+                out[row] = _limits_with_jerk(value, f"limits[{axis!r}]", ())
         arr = out
     else:
-        arr = as_float_array(limits, "limits", (5, 4))
-    for name, (lo, hi, v, a) in zip(AXIS_NAMES, arr):
+        arr = _limits_with_jerk(limits, "limits", (5,))
+    for name, (lo, hi, v, a, _j) in zip(AXIS_NAMES, arr):
         if not lo < hi:
             raise ValueError(f"limits of axis {name}: min must be < max, got {lo} >= {hi}")
         if not (v > 0.0 and a > 0.0):
@@ -383,22 +426,26 @@ def plan_strike(
 ) -> StrikeTrajectory:
     """Plans the strike: be at ``strike_pose`` with ``paddle_velocity`` at exactly ``t_hit_s``.
 
-    Per-axis, time-synchronised, acceleration-limited profiles (``docs/planning.md``), then a
-    follow-through at the strike velocity for ``follow_through_s``, braking to rest and the
-    time-optimal return ``home``. Re-plan every frame from the current state.
+    Per-axis, time-synchronised, acceleration-limited profiles (``docs/planning.md``), or
+    jerk-limited ones on the axes with a ``jerk_max``, then a follow-through at the strike
+    velocity for ``follow_through_s``, braking to rest and the time-optimal return ``home``.
+    Re-plan every frame from the current state.
 
     Args:
         current_state: (5, 3) rows X, Y, Z, S, P of ``pos, vel, acc`` now (m, m/s, m/s²;
             rad, rad/s, rad/s²), or (5, 2) ``pos, vel`` (acceleration 0). The acceleration is
-            not honoured (the profiles may step it at time 0).
+            honoured on jerk-limited axes (``|acc| <= acc_max``, else ValueError); elsewhere
+            the profiles may step it at time 0.
         strike_pose: (5,) ``X, Y, Z`` (m), ``S, P`` (rad) at the hit.
         paddle_velocity: (3,) ``X, Y, Z`` velocity at the hit, m/s (S, P rates 0), or (5,)
             including the S, P rates, rad/s.
         t_hit_s: strike time, s from now (> 0, at most 60).
         limits: None for :func:`default_limits`; a (5, 4) array-like with rows X..P and
-            columns ``min, max, vel_max, acc_max``; or a mapping overriding the defaults per
-            axis, ``{"X": {"acc_max": 15.0}, "Z": [0.2, 0.4, 1.0, 8.0]}`` (axis -> mapping of
-            columns, or a full row of 4).
+            columns ``min, max, vel_max, acc_max``, or (5, 5) with a 5th column ``jerk_max``
+            (m/s³, rad/s³; ``inf`` = no jerk limit on that axis); or a mapping overriding the
+            defaults per axis, ``{"X": {"acc_max": 15.0, "jerk_max": 1000.0}, "Z": [0.2, 0.4,
+            1.0, 8.0]}`` (axis -> mapping of columns of :data:`LIMIT_COLUMNS_JERK`, or a full
+            row of 4 or 5). ``jerk_max`` must be > 0 or ``inf`` (ValueError otherwise).
         home: (5,) where the axes return to, at rest (default :data:`DEFAULT_HOME`).
         follow_through_s: how long the strike velocity is held after the hit, s (>= 0).
 

@@ -447,6 +447,64 @@ def test_plan_strike_random_requests(limits: Any) -> None:
     assert all(n >= 10 for n in counts.values()), counts
 
 
+JERK = np.array([1000.0, 1000.0, 500.0, 2e4, 2e4])
+
+
+@pytest.mark.parametrize("form", ["array", "mapping"])
+def test_plan_strike_with_jerk_limits(form: str) -> None:
+    # Jerk-limited on every axis, from states with an acceleration: the jerk stays within
+    # jerk_max on every piece, the start acceleration is the current one, the acceleration
+    # is continuous, and every time-infeasible request succeeds at its earliest time.
+    lim = pingpong.default_limits()
+    limits: Any = np.column_stack([lim, JERK])
+    if form == "mapping":
+        limits = {name: {"jerk_max": float(j)} for name, j in zip(pingpong.plan.AXIS_NAMES, JERK)}
+    rng = np.random.default_rng(5)
+    counts = {"ok": 0, "retried": 0, "never": 0}
+    for _ in range(300):
+        cur, pose, vel, t_hit = random_request(rng, lim)
+        # an acceleration that settles within vel_max and still stops inside (else Infeasible)
+        cur[:, 2] = rng.uniform(-0.3, 0.3, 5) * lim[:, 3]
+        try:
+            traj = pingpong.plan_strike(cur, pose, vel, t_hit, limits)
+            counts["ok"] += 1
+        except pingpong.InfeasibleError as e:
+            if e.earliest_t_hit_s is None:
+                counts["never"] += 1
+                continue
+            traj = pingpong.plan_strike(cur, pose, vel, e.earliest_t_hit_s, limits)
+            assert traj.t_hit_s == e.earliest_t_hit_s
+            counts["retried"] += 1
+        check_trajectory(traj, cur, pose, vel, lim)
+        _, _, a0 = traj.sample(0.0)
+        np.testing.assert_allclose(a0, cur[:, 2], atol=1e-9)
+        for axis in range(5):
+            pieces = traj.pieces(axis)
+            assert len(pieces) <= 24
+            jerk = 6.0 * pieces[:, 5]
+            assert np.all(np.abs(jerk) <= JERK[axis] * (1 + 1e-9)), (axis, jerk)
+            # acceleration continuous at the joints
+            d = pieces[:, 1]
+            a_end = 2.0 * pieces[:, 4] + 6.0 * pieces[:, 5] * d
+            np.testing.assert_allclose(a_end[:-1], 2.0 * pieces[1:, 4], atol=1e-6 * lim[axis, 3])
+    assert counts["ok"] >= 50 and counts["retried"] >= 10, counts
+
+
+def test_jerk_inf_is_no_jerk_limit() -> None:
+    inf = np.column_stack([pingpong.default_limits(), np.full(5, math.inf)])
+    a = pingpong.plan_strike(REST, POSE, PADDLE_V, 0.4)
+    b = pingpong.plan_strike(REST, POSE, PADDLE_V, 0.4, inf)
+    for axis in range(5):
+        np.testing.assert_array_equal(a.pieces(axis), b.pieces(axis))
+    # a jerk limit makes the rest-to-rest move longer: the earliest time grows
+    pose = [0.5, 0.3, 0.3, 0.0, 0.0]
+    with pytest.raises(pingpong.InfeasibleError) as plain:
+        pingpong.plan_strike(REST, pose, [0.0, 0.0, 0.0], 0.1)
+    with pytest.raises(pingpong.InfeasibleError) as jerky:
+        pingpong.plan_strike(REST, pose, [0.0, 0.0, 0.0], 0.1, {"X": {"jerk_max": 500.0}})
+    assert jerky.value.earliest_t_hit_s > plain.value.earliest_t_hit_s
+
+
 def test_infeasible_error_examples() -> None:
     # X from rest at 0 to rest at 0.5 m: at least 2*sqrt(0.5/20) s (peak 3.2 m/s < vel_max)
     with pytest.raises(pingpong.InfeasibleError) as info:
@@ -501,7 +559,7 @@ def test_strike_wrong_shapes_raise_value_error(which: str, shape: list[int]) -> 
         "current_state": [(5, 2), (5, 3)],
         "strike_pose": [(5,)],
         "paddle_velocity": [(3,), (5,)],
-        "limits": [(5, 4)],
+        "limits": [(5, 4), (5, 5)],
         "home": [(5,)],
     }
     if tuple(shape) in ok_shapes[which]:
@@ -549,7 +607,14 @@ def test_strike_bad_types_raise_type_error(kw: dict[str, Any]) -> None:
         dict(strike_pose=[]),
         dict(limits=np.empty((0, 4))),
         dict(limits={"W": {"acc_max": 1.0}}),
-        dict(limits={"X": {"jerk_max": 1.0}}),
+        dict(limits={"X": {"jerk_max": 0.0}}),
+        dict(limits={"X": {"jerk_max": -1.0}}),
+        dict(limits={"X": {"jerk_max": math.nan}}),
+        dict(limits={"X": {"jerk_max": -math.inf}}),
+        dict(limits=np.column_stack([pingpong.default_limits(), [1e3, 0.0, 1e3, 1e3, 1e3]])),
+        dict(limits=np.column_stack([pingpong.default_limits(), [math.nan] * 5])),
+        dict(limits={"X": [-0.8, 0.8, 3.5, 20.0, -5.0]}),
+        dict(current_state=np.column_stack([REST[:, 0], np.zeros(5), [25.0, 0, 0, 0, 0]]), limits={"X": {"jerk_max": 1e3}}),  # |acc| > acc_max
         dict(limits={"X": [0.8, -0.8, 3.5, 20.0]}),  # min > max
         dict(limits={"Z": {"acc_max": 0.0}}),
         dict(limits={"Z": {"vel_max": -1.0}}),

@@ -430,26 +430,39 @@ fn default_limits() -> Vec<[f64; 4]> {
         .collect()
 }
 
+/// The limits from a (5, 4) array (`min, max, vel_max, acc_max`; no jerk limit) or a
+/// (5, 5) array whose 5th column is `jerk_max` (`inf` = no jerk limit on that axis).
 fn limits_of(arr: &PyReadonlyArray2<'_, f64>) -> PyResult<GantryLimits<f64>> {
     let a = arr.as_array();
-    if a.shape() != [AXES, 4] {
+    if !(a.shape() == [AXES, 4] || a.shape() == [AXES, 5]) {
         return Err(value_error(format!(
             "limits must have shape (5, 4) (rows X, Y, Z, S, P; columns min, max, vel_max, \
-             acc_max), got {:?}",
+             acc_max) or (5, 5) (plus jerk_max, inf = none), got {:?}",
             a.shape()
         )));
     }
     let mut lim = GantryLimits::<f64>::default();
     for (axis, row) in Axis::ALL.iter().zip(a.rows()) {
         let r: Vec<f64> = row.iter().copied().collect();
-        let [min, max, vel_max, acc_max] = r.as_slice() else {
-            return Err(value_error("limits rows must have 4 values"));
+        let (&[min, max, vel_max, acc_max], jerk) = (r.get(..4).unwrap_or(&[]), r.get(4)) else {
+            return Err(value_error("limits rows must have 4 or 5 values"));
         };
-        *lim.axis_mut(*axis) = AxisLimits::new(*min, *max, *vel_max, *acc_max);
+        let jerk_max = match jerk {
+            None => None,
+            Some(&j) if j == f64::INFINITY => None,
+            Some(&j) if j.is_finite() && j > 0.0 => Some(j),
+            Some(&j) => {
+                return Err(value_error(format!(
+                    "limits of axis {}: jerk_max must be > 0 or inf (none), got {j}",
+                    axis.name()
+                )));
+            }
+        };
+        *lim.axis_mut(*axis) = AxisLimits::new(min, max, vel_max, acc_max).with_jerk_max(jerk_max);
     }
     lim.validate().map_err(|e| {
         value_error(format!(
-            "{e} (each axis needs finite min < max, vel_max > 0, acc_max > 0)"
+            "{e} (each axis needs finite min < max, vel_max > 0, acc_max > 0, jerk_max > 0)"
         ))
     })?;
     Ok(lim)
