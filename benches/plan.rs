@@ -470,5 +470,47 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench);
+/// Jerk limits of the jerk-limited case (`A/J` = 20 ms on the rails, 10 ms on S, P).
+const JERK_MAX: [f64; AXES] = [1000.0, 1000.0, 500.0, 2e4, 2e4];
+
+/// `plan_strike` with a jerk limit on every axis (jerk-limited profiles, `jerk_profile.rs`):
+/// 1 000 fixed random feasible requests (current accelerations up to ±30 % of `acc_max`)
+/// and 1 000 time-infeasible ones (with the earliest-time scan), criterion cycling through
+/// each set with `plan_strike_into`.
+fn bench_jerk(c: &mut Criterion) {
+    let limits = GantryLimits::<f64>::default().with_jerk_max(JERK_MAX.map(Some));
+    let mut rng = Rng(0x00be_0c4d_2026_0a1e);
+    let (mut ok, mut late) = (Vec::new(), Vec::new());
+    for _ in 0..1_000_000 {
+        if ok.len() >= 1000 && late.len() >= 1000 {
+            break;
+        }
+        let mut r = random_request(&mut rng, &limits);
+        for (s, lim) in r.current.iter_mut().zip(limits.axes.iter()) {
+            s.acc = rng.range(-0.3, 0.3) * lim.acc_max;
+        }
+        match plan_strike(&r, &limits) {
+            Ok(_) if ok.len() < 1000 => ok.push(r),
+            Err(PlanError::TimeInfeasible { .. }) if late.len() < 1000 => late.push(r),
+            _ => {}
+        }
+    }
+    let mut out = StrikeTrajectory::default();
+    let mut i = 0usize;
+    c.bench_function("plan_strike_jerk_f64", |b| {
+        b.iter(|| {
+            i = (i + 1) % ok.len();
+            black_box(plan_strike_into(black_box(&ok[i]), &limits, &mut out)).ok()
+        })
+    });
+    let mut k = 0usize;
+    c.bench_function("plan_strike_jerk_time_infeasible_f64", |b| {
+        b.iter(|| {
+            k = (k + 1) % late.len();
+            black_box(plan_strike(black_box(&late[k]), &limits)).err()
+        })
+    });
+}
+
+criterion_group!(benches, bench, bench_jerk);
 criterion_main!(benches);
