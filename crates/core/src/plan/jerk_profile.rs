@@ -364,17 +364,18 @@ fn domain<T: Real>(v0: T, a0: T, v1: T, t: T, lim: &AxisLimits<T>, jerk: T) -> [
             // peaks of the two pulses, g' = ±(1/p1 − 1/p3), `+` when vs <= v1 (both pulses
             // positive on [vs, v1]), `−` otherwise.
             let rising = vs <= v1;
-            let past = |x: T| {
+            // > 0 before the maximum, <= 0 after it.
+            let slope = |x: T| {
                 let p1 = change(v0, a0, x, acc, jerk).peak;
                 let p3 = change(x, T::zero(), v1, acc, jerk).peak;
-                if rising { p3 <= p1 } else { p1 <= p3 }
+                if rising { p3 - p1 } else { p1 - p3 }
             };
-            let m = if past(lo) {
+            let m = if slope(lo) <= T::zero() {
                 lo
-            } else if !past(hi) {
+            } else if slope(hi) > T::zero() {
                 hi
             } else {
-                bisect(lo, hi, tol, past).1
+                root(lo, hi, tol, slope).1
             };
             if ok(m) {
                 [Some((left(), right())), None]

@@ -8,9 +8,9 @@
 //! Axes with `jerk_max = None` get the acceleration-limited profiles of the parent, as
 //! without jerk.
 //!
-//! The earliest strike time is found by a bounded scan over `t` from the requested time
-//! (steps of `max(2 ms, 5 %)`) and a bisection of the first feasible step to ~1e-9 s
-//! relative; the time returned is one at which the full planner succeeded. A feasible
+//! The earliest strike time is found by a bounded scan over `t` from the requested time or
+//! the largest per-axis minimum time (steps of `max(2 ms, 5 %)`, 25 % beyond 2 s) and a
+//! bisection of the first feasible step to ~1e-9 s relative; the time returned is one at which the full planner succeeded. A feasible
 //! window shorter than a scan step can be stepped over (then a later time is reported).
 
 use super::super::jerk_profile::{self as jp, Change, Profile};
@@ -95,7 +95,26 @@ fn feasible_at<T: Real>(
     true
 }
 
-/// The earliest strike time after `t_req` (known to fail) found by the scan, if any.
+/// A lower bound of the feasible strike times of one axis: the shortest velocity change
+/// (jerk-limited: `min(g(vs), g(v1))`, the minimum of the two changes' time over `vc`, which
+/// is concave between `vs` and `v1` and monotone outside).
+fn min_time<T: Real>(r: &AxisRequest<T>, a0: T, lim: &AxisLimits<T>) -> T {
+    match lim.jerk_max {
+        None => (r.v1 - r.v0).abs() / lim.acc_max,
+        Some(j) => {
+            let acc = lim.acc_max;
+            let vs = jp::settle_velocity(r.v0, a0, j);
+            let via_vs = jp::change(r.v0, a0, vs, acc, j).duration()
+                + jp::change(vs, T::zero(), r.v1, acc, j).duration();
+            let direct = jp::change(r.v0, a0, r.v1, acc, j).duration();
+            via_vs.min(direct)
+        }
+    }
+}
+
+/// The earliest strike time after `t_req` (known to fail) found by the scan, if any: from
+/// the largest per-axis lower bound, steps of `max(2 ms, 5 %)` up to 2 s and 25 % beyond,
+/// then a bisection of the first feasible step.
 fn earliest_time_jerk<T: Real>(
     reqs: &[AxisRequest<T>; AXES],
     a0s: &[T; AXES],
@@ -104,13 +123,25 @@ fn earliest_time_jerk<T: Real>(
 ) -> Option<T> {
     let max_t = lit::<T>(MAX_TIME_S);
     let min_step = lit::<T>(0.002);
-    let rel = lit::<T>(0.05);
     let mut hint = 0usize;
+    let t_lo = reqs
+        .iter()
+        .zip(a0s.iter())
+        .zip(limits.axes.iter())
+        .fold(T::zero(), |m, ((r, &a0), lim)| m.max(min_time(r, a0, lim)));
     let mut prev = t_req;
+    if t_lo > t_req && t_lo <= max_t {
+        // Nothing below t_lo is feasible.
+        if feasible_at(reqs, a0s, limits, t_lo, &mut hint) {
+            return Some(t_lo);
+        }
+        prev = t_lo;
+    }
     for _ in 0..MAX_SCAN {
         if prev >= max_t {
             return None;
         }
+        let rel = lit::<T>(if to_f64(prev) < 2.0 { 0.05 } else { 0.25 });
         let next = (prev + min_step.max(rel * prev)).min(max_t);
         if feasible_at(reqs, a0s, limits, next, &mut hint) {
             let tol = lit::<T>(1e-9).max(eps::<T>()) * (T::one() + next);
