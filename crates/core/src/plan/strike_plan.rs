@@ -416,10 +416,10 @@ fn push_phase<T: Real>(
     traj.push_joined(Piece::from_state(*t, duration, start, T::zero()))
         .map_err(|_| PlanError::Infeasible("piece capacity of the strike trajectory"))?;
     let half = lit::<T>(0.5);
-    state.pos = state.pos + duration * (state.vel + half * acc * duration);
-    state.vel = state.vel + acc * duration;
+    state.pos += duration * (state.vel + half * acc * duration);
+    state.vel += acc * duration;
     state.acc = acc;
-    *t = *t + duration;
+    *t += duration;
     Ok(())
 }
 
@@ -458,12 +458,15 @@ fn build_axis<T: Real>(
     Ok(t_stopped)
 }
 
+/// The validated request of every axis and its approach.
+type Solved<T> = ([AxisRequest<T>; AXES], [axis_profile::Approach<T>; AXES]);
+
 /// The acceleration-limited approach of every axis at `t_hit`, with the validated request;
 /// or why not, with the earliest feasible strike time.
 fn solve<T: Real>(
     input: &StrikeInput<T>,
     limits: &GantryLimits<T>,
-) -> Result<([AxisRequest<T>; AXES], [axis_profile::Approach<T>; AXES]), PlanError> {
+) -> Result<Solved<T>, PlanError> {
     let reqs = axis_requests(input, limits)?;
     let t_hit = input.t_hit_s;
     let mut apps = [axis_profile::Approach::default(); AXES];
