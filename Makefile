@@ -26,7 +26,7 @@ venv: $(VENV)/.installed
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
 	$(PIP) install --quiet --upgrade pip
-	$(PIP) install --quiet "maturin>=1.16,<2" "numpy>=2" "pytest>=8" "hypothesis>=6" "mypy>=1.10" "matplotlib>=3.8"
+	$(PIP) install --quiet "maturin>=1.16,<2" "numpy>=2" "pytest>=8" "hypothesis>=6" "mypy>=1.10" "matplotlib>=3.8" "tqdm>=4.66" types-tqdm
 	touch $@
 
 thumb:

@@ -9,6 +9,10 @@
 
 ``--config FILE`` (demo, trials) reads a TOML file (``docs/config.md``); options given on the
 command line win over the file. Bad arguments exit with status 2 and a message.
+
+Progress bars (demo, trials: tqdm on stderr) show only when stderr is a terminal; turn them
+off with ``--no-progress`` or the environment variable ``PINGPONG_NO_PROGRESS=1``. They do
+not change any result.
 """
 
 from __future__ import annotations
@@ -80,6 +84,12 @@ def _existing_file(text: str) -> Path:
     return p
 
 
+_NO_PROGRESS_HELP = (
+    "no progress bar (bars go to stderr and show only on a terminal; "
+    "PINGPONG_NO_PROGRESS=1 turns them off too)"
+)
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="pingpong", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -95,6 +105,7 @@ def _parser() -> argparse.ArgumentParser:
     d.add_argument("--seed", type=_seed, default=None, help="seed of the trials and of the prediction noise (default: [sim] seed, 0)")
     d.add_argument("--out", type=Path, default=Path("out"), help="folder for the PNGs (default out)")
     d.add_argument("--config", type=_existing_file, default=None, help="TOML configuration (docs/config.md)")
+    d.add_argument("--no-progress", action="store_true", help=_NO_PROGRESS_HELP)
 
     t = sub.add_parser("trials", help="closed-loop trials of one strategy; summary, optional JSON record")
     t.add_argument("--states", type=_existing_file, default=None, help="DeepMind state JSON (default: data/deepmind/rallies-1000.json)")
@@ -104,6 +115,7 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument("--noise-mm", type=_noise, default=None, help="camera noise sigma per axis, mm, in [0, 500] (default: [sim] noise_mm, 2)")
     t.add_argument("--json", type=Path, default=None, metavar="OUT", help="write the summary and per-trial arrays to OUT")
     t.add_argument("--config", type=_existing_file, default=None, help="TOML configuration (docs/config.md)")
+    t.add_argument("--no-progress", action="store_true", help=_NO_PROGRESS_HELP)
 
     p = sub.add_parser("plan", help="one strike plan from home at rest: printed, optionally plotted")
     p.add_argument("--strike", type=_finite, nargs=3, required=True, metavar=("X", "Y", "Z"), help="strike position, m, frame M")
@@ -170,6 +182,7 @@ def _print_summary(s: dict[str, Any]) -> None:
 
 
 def _trials(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    from pingpong import _progress
     from pingpong.sim import StrategyName, run_trials
 
     cfg = _load_config(parser, args.config)
@@ -180,10 +193,12 @@ def _trials(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     seed = cfg.sim.seed if args.seed is None else args.seed
     noise = cfg.sim.noise_mm if args.noise_mm is None else args.noise_mm
     try:
-        r = run_trials(
-            states, strategy, seed, noise, cfg.sim.drop, cfg.sim.outliers,
-            height_m=cfg.strategy.height_m, plane_y_m=cfg.strategy.plane_y_m,
-        )  # fmt: skip
+        with _progress.bar(len(states), strategy, not args.no_progress, unit="trial") as bar:
+            r = run_trials(
+                states, strategy, seed, noise, cfg.sim.drop, cfg.sim.outliers,
+                height_m=cfg.strategy.height_m, plane_y_m=cfg.strategy.plane_y_m,
+                progress=_progress.trial_updater(bar),
+            )  # fmt: skip
     except (TypeError, ValueError) as e:
         parser.error(str(e))
     _print_summary(r.summary)
@@ -299,7 +314,7 @@ def main(argv: list[str] | None = None) -> int:
                 default_states_path()
             except FileNotFoundError as e:
                 parser.error(f"--states: {e}")
-        return demo.run(args.states, limit, seed, args.out, options)
+        return demo.run(args.states, limit, seed, args.out, options, progress=not args.no_progress)
     if args.command == "trials":
         return _trials(parser, args)
     if args.command == "plan":

@@ -1,5 +1,6 @@
 """Type stubs of the Rust extension ``pingpong._core`` (f64)."""
 
+from collections.abc import Callable, Sequence
 from typing import Any, Literal, Self, final
 
 import numpy as np
@@ -27,6 +28,7 @@ __all__ = [
     "racket_for",
     "select_strike",
     "run_trials",
+    "trace_trial",
     "parse_config",
     "StepGenerator",
     "Controller",
@@ -156,6 +158,19 @@ def run_trials(
     height_m: float = ...,  # DEFAULT_STRIKE_HEIGHT_M (0.22)
     plane_y_m: float = 0.2,
     threads: int | None = None,
+    chunk: int | None = None,
+    progress: Callable[[int], object] | None = None,
+) -> dict[str, Any]: ...
+def trace_trial(
+    state: Sequence[float],
+    strategy: str = "fuzzy",
+    seed: int = 0,
+    index: int = 0,
+    noise_mm: float = 2.0,
+    drop: float = 0.01,
+    outliers: float = 0.005,
+    height_m: float = ...,  # DEFAULT_STRIKE_HEIGHT_M (0.22)
+    plane_y_m: float = 0.2,
 ) -> dict[str, Any]: ...
 
 # --- run configuration (crates/py/src/config.rs) ---

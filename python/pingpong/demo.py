@@ -4,7 +4,12 @@ Part 1 (closed loop): for every real rally state (DeepMind's data, frame T) and 
 strategy (fuzzy, fixed-height, virtual-plane), the robot's own controller and drivers play the
 ball in the simulated world (``pingpong.sim.run_trials``: rapier gantry, drawn ball physics,
 a 2 mm camera with dropped frames and outliers, the referee). Prints a summary table and
-writes ``return_rates.png`` and ``landing_points.png``.
+writes ``return_rates.png`` and ``landing_points.png``. Then one representative ball (the
+first that every strategy returned legally) is traced tick by tick per strategy
+(``pingpong.sim.trace_trial``, the same trial): ``paddle_path_<strategy>.png`` (the paddle
+path planned against executed, the X/Y axis speeds; Yang 2010, figs 5-6) and
+``strike_candidates.png`` (the ball's side view with the candidate and selected striking
+points per strategy; Su, fig 5).
 
 Part 2 (prediction): the truth is the core's own ball model (``simulate_ball``); the camera
 sees it at 100 Hz with sigma = 2 mm noise, 10 % dropped frames and 1 % outliers of 0.3 m. The
@@ -21,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pingpong import plot
+from pingpong import _progress, plot
 from pingpong.ball import simulate_ball
 from pingpong.data import default_states_path, load_states
 from pingpong.predict import Predictor
@@ -33,7 +38,9 @@ from pingpong.sim import (
     DEFAULT_PLANE_Y_M,
     STRATEGIES,
     TrialResults,
+    TrialTrace,
     run_trials,
+    trace_trial,
     wilson_interval,
 )
 
@@ -69,8 +76,8 @@ def _frames(tr: np.ndarray, rng: np.random.Generator) -> np.ndarray:
     return rows[keep]
 
 
-def prediction_part(path: Path, states: np.ndarray, seed: int, out_dir: Path) -> list[Path]:
-    """Part 2: the predictor alone on noisy frames of the model's truth."""
+def prediction_part(path: Path, states: np.ndarray, seed: int, out_dir: Path, progress: bool = True) -> list[Path]:
+    """Part 2: the predictor alone on noisy frames of the model's truth (``progress``: a bar on a TTY)."""
     print(f"\n== Part 2: the predictor alone, {len(states)} real rally states ==")
     rng = np.random.default_rng(seed)
     t0 = time.perf_counter()
@@ -78,7 +85,9 @@ def prediction_part(path: Path, states: np.ndarray, seed: int, out_dir: Path) ->
     misses = {h: 0 for h in HORIZONS_S}
     examples: list[tuple[np.ndarray, np.ndarray, float, np.ndarray]] = []
     n_cross = 0
-    for k, s in enumerate(states):
+    bar = _progress.bar(len(states), "prediction", progress)
+    for s in states:
+        bar.update(1)
         tr = simulate_ball(s[0:3], s[3:6], s[6:9], 1.5)
         truth = _crossing(tr)
         if truth is None:
@@ -96,8 +105,7 @@ def prediction_part(path: Path, states: np.ndarray, seed: int, out_dir: Path) ->
             errors[h].append((float(np.linalg.norm(c.position[:2] - p_cross[:2])), abs(c.t_s - t_cross)))
             if h == 0.15 and len(examples) < 8:
                 examples.append((tr, frames, c.t_s, c.position))
-        if (k + 1) % 50 == 0:
-            print(f"  prediction: {k + 1}/{len(states)} balls", flush=True)
+    bar.close()
     dt = time.perf_counter() - t0
     print(f"{n_cross} rise through z = {STRIKE_Z_M} m after their bounce on the robot's half")
     print("frames: 100 Hz, sigma 2 mm, 10 % dropped, 1 % outliers of 0.3 m\n")
@@ -123,13 +131,66 @@ def _top_misses(misses: dict[str, int], k: int = 3) -> str:
     return ", ".join(f"{name} {n}" for name, n in top) or "-"
 
 
+def representative(results: list[TrialResults]) -> int:
+    """The trial to trace: of the balls every strategy returned legally (else those the first
+    strategy returned), the one whose landing error under the first strategy is nearest that
+    strategy's median; 0 when there is none."""
+    if not results:
+        return 0
+    legal = np.logical_and.reduce([r.returned for r in results])
+    if not legal.any():
+        legal = results[0].returned
+    if not legal.any():
+        return 0
+    err = results[0].landing_error_m
+    med = float(np.median(err[legal]))
+    gap = np.where(legal, np.abs(err - med), np.inf)
+    return int(np.argmin(gap))
+
+
+def trace_part(
+    states: np.ndarray, index: int, seed: int, out_dir: Path, o: Mapping[str, float]
+) -> tuple[dict[str, TrialTrace], list[Path]]:
+    """One ball traced per strategy (the same trial as the match's ``index``) and its figures."""
+    traces: dict[str, TrialTrace] = {
+        name: trace_trial(
+            states[index], name, seed, index, o["noise_mm"], o["drop"], o["outliers"],
+            height_m=o["height_m"], plane_y_m=o["plane_y_m"],
+        )  # fmt: skip
+        for name in STRATEGIES
+    }
+    print(f"\ntraced trial {index} (tick by tick, the same trial as above; landing error near the median):")
+    written = []
+    for name, tr in traces.items():
+        s = tr.strike
+        if s is None:
+            print(f"  {name:>13}: {tr.verdict}, no strike planned")
+        else:
+            k = tr.tick_at(s["predicted_t_s"])
+            err = float(np.linalg.norm(tr.executed_pos[k, :3] - tr.planned_pos[k, :3]))
+            print(
+                f"  {name:>13}: {tr.verdict}, {len(tr.plan_t_s)} plans, strike at t = {s['predicted_t_s']:.3f} s, "
+                f"|executed - planned| paddle position at the hit {err * 1e3:.1f} mm"
+            )
+        written.append(plot.paddle_path_figure(tr, out_dir / f"paddle_path_{name}.png"))
+    written.append(plot.strike_candidates_figure(traces, out_dir / "strike_candidates.png"))
+    return traces, written
+
+
 def match_part(
-    path: Path, states: np.ndarray, seed: int, out_dir: Path, sim_options: Mapping[str, float] | None = None
+    path: Path,
+    states: np.ndarray,
+    seed: int,
+    out_dir: Path,
+    sim_options: Mapping[str, float] | None = None,
+    progress: bool = True,
 ) -> list[Path]:
-    """Part 1: the closed-loop trials per strategy, the summary table and its figures.
+    """Part 1: the closed-loop trials per strategy, the summary table and its figures, and
+    one representative ball traced per strategy with its figures.
 
     ``sim_options``: keyword arguments of :func:`pingpong.sim.run_trials` (``noise_mm``,
-    ``drop``, ``outliers``, ``height_m``, ``plane_y_m``), e.g. from ``--config``.
+    ``drop``, ``outliers``, ``height_m``, ``plane_y_m``), e.g. from ``--config``;
+    ``progress``: a bar per strategy on a TTY.
     """
     print(f"== Part 1: simulated match, {len(states)} real rally states from {path}, seed {seed} ==")
     o = {
@@ -145,12 +206,17 @@ def match_part(
     o.update(sim_options or {})
     results: list[TrialResults] = []
     for name in STRATEGIES:
-        print(f"  {name}: {len(states)} trials ...", end="", flush=True)
-        r = run_trials(
-            states, name, seed, o["noise_mm"], o["drop"], o["outliers"], height_m=o["height_m"], plane_y_m=o["plane_y_m"]
-        )
+        with _progress.bar(len(states), name, progress, unit="trial") as bar:
+            r = run_trials(
+                states, name, seed, o["noise_mm"], o["drop"], o["outliers"], height_m=o["height_m"],
+                plane_y_m=o["plane_y_m"], progress=_progress.trial_updater(bar),
+            )  # fmt: skip
         s = r.summary
-        print(f" {s['wall_time_s']:.1f} s ({s['threads']} threads, {s['realtime_factor']:.0f}x real time)", flush=True)
+        print(
+            f"  {name}: {len(states)} trials, {s['wall_time_s']:.1f} s ({s['threads']} threads, "
+            f"{s['realtime_factor']:.0f}x real time)",
+            flush=True,
+        )
         results.append(r)
     print()
     head = (
@@ -187,20 +253,27 @@ def match_part(
             {r.strategy: r.summary["median_landing_error_m"] for r in results},
         )
     )
+    written += trace_part(states, representative(results), seed, out_dir, o)[1]
     return written
 
 
 def run(
-    states_path: Path | None, limit: int, seed: int, out_dir: Path, sim_options: Mapping[str, float] | None = None
+    states_path: Path | None,
+    limit: int,
+    seed: int,
+    out_dir: Path,
+    sim_options: Mapping[str, float] | None = None,
+    progress: bool = True,
 ) -> int:
-    """``python -m pingpong demo``: both parts; returns the exit code (``sim_options``: see :func:`match_part`)."""
+    """``python -m pingpong demo``: both parts; returns the exit code (``sim_options``: see
+    :func:`match_part`; ``progress``: bars on stderr when it is a TTY)."""
     path = states_path or default_states_path()
     _ids, states = load_states(path)
     states = states[:limit]
     t0 = time.perf_counter()
     out_dir.mkdir(parents=True, exist_ok=True)
-    written = match_part(path, states, seed, out_dir, sim_options)
-    written += prediction_part(path, states[:PREDICTION_STATES], seed, out_dir)
+    written = match_part(path, states, seed, out_dir, sim_options, progress)
+    written += prediction_part(path, states[:PREDICTION_STATES], seed, out_dir, progress)
     print()
     for w in written:
         print(f"wrote {w}")

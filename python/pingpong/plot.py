@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -221,3 +222,158 @@ def strike_plan_figure(traj: Any, path: Path, n: int = 600) -> Path:
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+#: The robot frame M's origin in frame T: y_T = Y_M - 1.37.
+M_ORIGIN_Y_T_M = -1.37
+AXIS_LABELS = ("X", "Y", "Z", "S", "P")
+
+
+def _window(trace: Any) -> tuple[float, float]:
+    """The time span worth plotting: from shortly before the first plan to the end."""
+    t = trace.t_s
+    start = float(trace.plan_t_s[0]) - 0.05 if len(trace.plan_t_s) else float(t[0])
+    return max(float(t[0]), start), float(t[-1])
+
+
+def paddle_path_figure(trace: Any, path: Path) -> Path:
+    """The paddle path, planned against executed, and the X and Y axis speeds (Yang 2010, figs 5-6).
+
+    ``trace``: a :class:`pingpong.sim.TrialTrace`. Left: top view of the paddle centre (X_M,
+    Y_M, frame M, m), the plan's reference (dashed) against the simulated gantry (solid),
+    the planned strike point ``*`` and where the executed paddle was at the planned hit
+    time; the ball's track near the robot in grey. Right: the X and Y axis speeds (m/s)
+    against world time (s), planned and executed, the planned hit time and paddle velocity.
+    """
+    plt = _pyplot()
+    a, b = _window(trace)
+    k = (trace.t_s >= a) & (trace.t_s <= b)
+    t = trace.t_s[k]
+    plan_p, exe_p = trace.planned_pos[k], trace.executed_pos[k]
+    plan_v, exe_v = trace.planned_vel[k], trace.executed_vel[k]
+    s = trace.strike
+    fig = plt.figure(figsize=(12.0, 5.0))
+    grid = fig.add_gridspec(2, 2, width_ratios=[1.0, 1.25])
+    ax = fig.add_subplot(grid[:, 0])
+    ax_x = fig.add_subplot(grid[0, 1])
+    ax_y = fig.add_subplot(grid[1, 1], sharex=ax_x)
+    ax.plot(plan_p[:, 0], plan_p[:, 1], "--", color="C0", lw=1.6, label="planned", zorder=3)
+    ax.plot(exe_p[:, 0], exe_p[:, 1], "-", color="C1", lw=1.0, label="executed (simulated gantry)", zorder=2)
+    ax.plot(plan_p[0, 0], plan_p[0, 1], "s", color="0.3", ms=6, label="home", zorder=4)
+    xs = np.concatenate([plan_p[:, 0], exe_p[:, 0]])
+    ys = np.concatenate([plan_p[:, 1], exe_p[:, 1]])
+    if s is not None:
+        pose = np.asarray(s["planned_pose"])
+        ax.plot(pose[0], pose[1], "*", color="red", ms=16, mec="black", zorder=5, label="planned strike point")
+        j = trace.tick_at(s["predicted_t_s"])
+        err = np.hypot(*(trace.executed_pos[j, :2] - trace.planned_pos[j, :2]))
+        ax.plot(*trace.executed_pos[j, :2], "x", color="black", ms=9, mew=2, zorder=6,
+                label=f"executed at the hit time ({err * 1e3:.1f} mm off the plan)")  # fmt: skip
+        xs, ys = np.append(xs, pose[0]), np.append(ys, pose[1])
+    pad = 0.08
+    lo_x, hi_x = float(xs.min()) - pad, float(xs.max()) + pad
+    lo_y, hi_y = float(ys.min()) - pad, float(ys.max()) + pad
+    ball_m = trace.ball_xyz[:, :2] - np.array([0.0, M_ORIGIN_Y_T_M])
+    ax.plot(ball_m[:, 0], ball_m[:, 1], ":", color="0.55", lw=1.0, label="ball (truth), top view", zorder=1)
+    half = max(hi_x - lo_x, hi_y - lo_y) / 2
+    cx, cy = (lo_x + hi_x) / 2, (lo_y + hi_y) / 2
+    ax.set_xlim(cx - half, cx + half)
+    ax.set_ylim(cy - half, cy + half)
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel("X_M (m), robot frame M")
+    ax.set_ylabel("Y_M (m), toward the opponent")
+    ax.set_title(f"(a) paddle path, top view ({trace.strategy}: {trace.verdict})")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7.5, loc="best")
+    for axis, (a_k, name) in ((ax_x, (0, "X")), (ax_y, (1, "Y"))):
+        axis.plot(t, plan_v[:, a_k], "--", color="C0", lw=1.6, label=f"{name} planned")
+        axis.plot(t, exe_v[:, a_k], "-", color="C1", lw=1.0, label=f"{name} executed")
+        if s is not None:
+            axis.axvline(s["predicted_t_s"], color="red", lw=0.9, ls="--", label=f"planned hit, t = {s['predicted_t_s']:.3f} s")
+            v_hit = float(np.asarray(s["planned_paddle_vel"])[a_k])
+            axis.plot(s["predicted_t_s"], v_hit, "*", color="red", ms=12, mec="black", zorder=5,
+                      label=f"planned paddle v{name.lower()} {v_hit:+.2f} m/s")  # fmt: skip
+        for tp in trace.plan_t_s:
+            axis.axvline(tp, color="0.85", lw=0.4, zorder=0)
+        axis.set_ylabel(f"{name} axis speed (m/s)")
+        axis.grid(alpha=0.3)
+        axis.legend(fontsize=7, loc="best")
+    ax_x.set_title("(b) X axis speed, (c) Y axis speed (grey: plan updates)")
+    ax_y.set_xlabel("world time (s), 0 at the launch")
+    plt.setp(ax_x.get_xticklabels(), visible=False)
+    fig.suptitle(f"Planned against executed paddle motion, one simulated strike (trial {trace.index}, seed {trace.seed})")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def strike_candidates_figure(traces: Mapping[str, Any], path: Path) -> Path:
+    """The ball's side view with the candidate striking points and the selected one, per
+    strategy (Su, fig 5).
+
+    ``traces``: strategy -> :class:`pingpong.sim.TrialTrace` (usually the same ball). Per
+    strategy: the truth path and the camera frames (y, z; frame T, m), the stage-1 candidates
+    U1 on the path the controller predicted at its last plan (filled: passed the travel-box
+    and time checks; hollow: refused), the fuzzy stage-2 points, the selected point and the
+    actual contact; the travel box of the paddle centre shaded, the strategy's plane drawn.
+    """
+    plt = _pyplot()
+    n = max(len(traces), 1)
+    fig, axes = plt.subplots(n, 1, figsize=(12.0, 3.0 * n), squeeze=False, sharex=True)
+    y_lo, y_hi = -1.75, 0.15
+    for ax, (name, tr) in zip(axes[:, 0], traces.items()):
+        c = STRATEGY_COLOURS.get(name, "C7")
+        ax.plot([-TABLE_HALF_LENGTH_M, TABLE_HALF_LENGTH_M], [0, 0], color="green", lw=4, zorder=1)
+        ax.plot([0, 0], [0, NET_HEIGHT_M], color="gray", lw=3, zorder=1)
+        # The paddle centre's travel (frame M: Y 0..1.5, Z 0.2..0.4) in frame T.
+        ax.add_patch(
+            plt.Rectangle((M_ORIGIN_Y_T_M, 0.2), 1.5, 0.2, color="C2", alpha=0.08, zorder=0, label="paddle travel (Y, Z)")
+        )
+        s = tr.strike
+        t_hit = None if s is None else s["actual_t_s"]
+        t_cut = np.inf if t_hit is None else float(t_hit)
+        inc = tr.t_s <= t_cut
+        ax.plot(tr.ball_xyz[inc, 1], tr.ball_xyz[inc, 2], color="0.3", lw=1.1, zorder=2, label="incoming ball (truth)")
+        if not inc.all():
+            ax.plot(tr.ball_xyz[~inc, 1], tr.ball_xyz[~inc, 2], color="0.6", lw=0.9, ls="--", zorder=2, label="return (truth)")
+        f = tr.frames[tr.frames[:, 0] <= t_cut]
+        ax.plot(f[:, 2], f[:, 3], ".", color="C1", ms=2.5, zorder=2, label="camera frames")
+        if name == "fixed-height":
+            ax.axhline(tr.height_m, color=c, lw=0.8, ls="--", label=f"z = {tr.height_m:g} m plane")
+        if name == "virtual-plane":
+            y_t = tr.plane_y_m + M_ORIGIN_Y_T_M
+            ax.axvline(y_t, color=c, lw=0.8, ls="--", label=f"Y_M = {tr.plane_y_m:g} m plane")
+        e = tr.selection
+        if e is not None:
+            tb = e.tables
+            p, ok = tb.candidate_positions, tb.feasible
+            ax.scatter(p[ok, 1], p[ok, 2], s=34, color=c, edgecolors="black", lw=0.6, zorder=4,
+                       label=f"candidates U1, feasible ({int(ok.sum())})")  # fmt: skip
+            ax.scatter(p[~ok, 1], p[~ok, 2], s=34, facecolors="none", edgecolors=c, lw=1.0, zorder=4,
+                       label=f"candidates U1, refused ({int((~ok).sum())})")  # fmt: skip
+            if len(tb.stage2_positions):
+                q, ok2 = tb.stage2_positions, tb.stage2_feasible
+                ax.scatter(q[:, 1], q[:, 2], s=18, marker="^", color=np.where(ok2, "black", "white"),
+                           edgecolors="black", lw=0.6, zorder=5, label=f"stage-2 points U2 ({len(q)})")  # fmt: skip
+            if e.strike is not None:
+                sp = e.strike.position
+                src = e.strike.source if e.strike.index < 0 else f"{e.strike.source} point {e.strike.index}"
+                ax.plot(sp[1], sp[2], "*", color="red", ms=17, mec="black", zorder=6, label=f"selected ({src})")
+        if s is not None and s["actual_pos"] is not None:
+            ap = np.asarray(s["actual_pos"])
+            ax.plot(ap[1], ap[2], "x", color="black", ms=10, mew=2, zorder=7,
+                    label=f"actual contact ({s['error_m'] * 1e3:.1f} mm off)")  # fmt: skip
+        ax.set_xlim(y_lo, y_hi)
+        ax.set_ylim(-0.03, 0.62)
+        ax.set_ylabel("z (m)")
+        ax.set_title(f"{name}: {tr.verdict}", fontsize=10)
+        ax.grid(alpha=0.25)
+        ax.legend(fontsize=7.5, loc="upper left", bbox_to_anchor=(1.01, 1.0), framealpha=0.9)
+    axes[-1, 0].set_xlabel("y (m), table frame T (robot's end line at y = -1.37 m)")
+    fig.suptitle("Candidate and selected striking points on the incoming ball's path (side view)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+

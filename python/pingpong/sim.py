@@ -7,12 +7,17 @@ strategy, plans and drives the axes. The referee judges the stroke; an oracle th
 true physics says whether a feasible strike existed (``reachable``, never shown to the
 robot). Trials run in parallel in Rust (rayon) with the GIL released; the results are
 deterministic per seed. See ``docs/simulator.md`` ("Trials").
+
+:func:`trace_trial` runs one of those trials (the same one: same seed, same loop) and
+records it tick by tick for plots (:class:`TrialTrace`).
 """
 
 from __future__ import annotations
 
 import math
 import numbers
+import os
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -21,6 +26,7 @@ import numpy.typing as npt
 
 from pingpong import _core
 from pingpong._validate import FloatArray, as_float, as_float_array
+from pingpong.strike import StrikeEvaluation, _strike, _tables
 
 StrategyName = Literal["fuzzy", "fixed-height", "virtual-plane"]
 
@@ -104,6 +110,42 @@ def _seed(x: Any) -> int:
     return s
 
 
+def _count(x: Any, name: str, lo: int, hi: int) -> int:
+    if isinstance(x, bool) or not isinstance(x, (numbers.Integral, np.integer)):
+        raise TypeError(f"{name} must be an int, not {type(x).__name__}")
+    v = int(x)
+    if not lo <= v <= hi:
+        raise ValueError(f"{name} must be in [{lo}, {hi}], got {v}")
+    return v
+
+
+def _run_options(
+    strategy: Any, noise_mm: Any, drop: Any, outliers: Any, height_m: Any, plane_y_m: Any
+) -> tuple[str, float, float, float, float, float]:
+    """The checked strategy, noise (mm), drop and outlier probabilities, height and plane (m)."""
+    if not isinstance(strategy, str):
+        raise TypeError(f"strategy must be a str, not {type(strategy).__name__}")
+    if strategy not in STRATEGIES:
+        raise ValueError(f"strategy must be one of {', '.join(STRATEGIES)}, got {strategy!r}")
+    noise = as_float(noise_mm, "noise_mm")
+    if not 0.0 <= noise <= 500.0:
+        raise ValueError(f"noise_mm must be in [0, 500], got {noise}")
+    h = as_float(height_m, "height_m")
+    y = as_float(plane_y_m, "plane_y_m")
+    if not 0.05 <= h <= 1.0:
+        raise ValueError(f"height_m must be in [0.05, 1], got {h}")
+    if not -1.0 <= y <= 3.0:
+        raise ValueError(f"plane_y_m must be in [-1, 3], got {y}")
+    return strategy, noise, _probability(drop, "drop"), _probability(outliers, "outliers"), h, y
+
+
+def _cores() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
 def run_trials(
     states: Any,
     strategy: StrategyName = "fuzzy",
@@ -115,6 +157,8 @@ def run_trials(
     height_m: float = DEFAULT_HEIGHT_M,
     plane_y_m: float = DEFAULT_PLANE_Y_M,
     threads: int | None = None,
+    chunk_size: int | None = None,
+    progress: Callable[[int], object] | None = None,
 ) -> TrialResults:
     """Runs one closed-loop trial per incoming ball.
 
@@ -131,6 +175,12 @@ def run_trials(
         height_m: the fixed-height strategy's plane, m (frame M), in [0.05, 1].
         plane_y_m: the virtual plane's Y, m (frame M), in [-1, 3].
         threads: worker threads (default: all cores), in [1, 256].
+        chunk_size: run the trials this many at a time, each chunk in parallel with the GIL
+            released (default: all at once; with ``progress``, chunks of at least 8 per
+            worker thread). Trial ``i`` keeps its seed whatever the chunks: the results do
+            not depend on it (tested). Ctrl-C is honoured between chunks.
+        progress: called with the GIL held after each chunk with the number of trials done
+            so far (e.g. to move a progress bar).
 
     Returns:
         :class:`TrialResults`.
@@ -138,39 +188,20 @@ def run_trials(
     Raises:
         ValueError: wrong shapes, empty or non-finite states, implausible states, an unknown
             strategy, values out of range.
-        TypeError: non-numeric input.
+        TypeError: non-numeric input, a ``progress`` that is not callable.
     """
     arr = as_float_array(states, "states", (None, 9))
-    if not isinstance(strategy, str):
-        raise TypeError(f"strategy must be a str, not {type(strategy).__name__}")
-    if strategy not in STRATEGIES:
-        raise ValueError(f"strategy must be one of {', '.join(STRATEGIES)}, got {strategy!r}")
-    noise = as_float(noise_mm, "noise_mm")
-    if not 0.0 <= noise <= 500.0:
-        raise ValueError(f"noise_mm must be in [0, 500], got {noise}")
+    name, noise, p_drop, p_out, h, y = _run_options(strategy, noise_mm, drop, outliers, height_m, plane_y_m)
     if threads is not None:
         if isinstance(threads, bool) or not isinstance(threads, (numbers.Integral, np.integer)):
             raise TypeError(f"threads must be an int or None, not {type(threads).__name__}")
-        if not 1 <= int(threads) <= 256:
-            raise ValueError(f"threads must be in [1, 256], got {threads}")
-        threads = int(threads)
-    h = as_float(height_m, "height_m")
-    y = as_float(plane_y_m, "plane_y_m")
-    if not 0.05 <= h <= 1.0:
-        raise ValueError(f"height_m must be in [0.05, 1], got {h}")
-    if not -1.0 <= y <= 3.0:
-        raise ValueError(f"plane_y_m must be in [-1, 3], got {y}")
-    d = _core.run_trials(
-        arr,
-        strategy,
-        _seed(seed),
-        noise,
-        _probability(drop, "drop"),
-        _probability(outliers, "outliers"),
-        h,
-        y,
-        threads,
-    )
+        threads = _count(threads, "threads", 1, 256)
+    if progress is not None and not callable(progress):
+        raise TypeError(f"progress must be callable or None, not {type(progress).__name__}")
+    chunk = None if chunk_size is None else _count(chunk_size, "chunk_size", 1, 1_000_000)
+    if chunk is None and progress is not None:
+        chunk = max(8 * (threads or _cores()), math.ceil(len(arr) / 100))
+    d = _core.run_trials(arr, name, _seed(seed), noise, p_drop, p_out, h, y, threads, chunk, progress)
     return TrialResults(
         summary=d["summary"],
         landing_xy=d["landing_xy"],
@@ -208,3 +239,149 @@ def wilson_interval(successes: int, trials: int, z: float = 1.959964) -> tuple[f
     centre = (p + z * z / (2 * trials)) / den
     half = z * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / den
     return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+@dataclass(frozen=True)
+class TrialTrace:
+    """One closed-loop trial recorded at every control tick (1 kHz), from :func:`trace_trial`.
+
+    Times are world time, s, 0 at the launch. The ball and camera frames are in the table
+    frame T (m); the gantry's axes ``[X, Y, Z, S, P]`` in the robot frame M (m, rad; m/s,
+    rad/s). Row ``k`` of the per-tick arrays is the tick at ``t_s[k]``.
+
+    Attributes:
+        strategy: the controller's strike strategy; ``height_m``, ``plane_y_m``: the
+            fixed-height plane (Z_M) and the virtual plane (Y_M), m.
+        seed: the run's seed; ``index``: the trial's index in the run (its world is seeded
+            ``trial_seed(seed, index)``, as row ``index`` of :func:`run_trials`).
+        record: the trial's record: ``verdict, legal, in_play, reachable, landing_xy``
+            (m, frame T, or None), ``landing_error_m, limit_violations, plans, hits, frames,
+            sim_time_s``, ``strike`` (None, or the controller's strike against the actual
+            hit: ``predicted_t_s`` (world s), ``predicted_pos`` (3,) ball centre, frame T,
+            ``planned_pose`` (5,) frame M, ``planned_paddle_vel`` (3,) m/s,
+            ``desired_vel_out``, ``actual_t_s``, ``actual_pos``, ``error_m``,
+            ``time_error_s``, ``vel_out_error_mps``).
+        t_s: (n,) tick times, s.
+        ball_xyz: (n, 3) the truth ball's centre, m, frame T (NaN while none is in play).
+        frames_delivered: (n,) int64, camera frames delivered in the step before the tick.
+        planned_pos, planned_vel: (n, 5) the controller's reference at the tick — the active
+            plan's sample at the tick time (at home at rest before the first plan).
+        executed_pos, executed_vel: (n, 5) the simulated gantry's joint positions and
+            velocities at the tick.
+        frames: (m, 4) every delivered frame: timestamp (world s) and measured x, y, z (m,
+            frame T).
+        plan_t_s: (k,) ticks that issued a plan (the first plan, then the re-plans), s.
+        selection: the strategy's evaluation behind the last plan (every candidate with its
+            criteria and the chosen point, as :func:`pingpong.evaluate_strike` returns it;
+            its times are s after ``selection_t_s``), or None when the controller never
+            planned.
+        selection_t_s: the world time of that plan's tick, s (None without one).
+    """
+
+    strategy: str
+    seed: int
+    index: int
+    height_m: float
+    plane_y_m: float
+    record: dict[str, Any]
+    t_s: FloatArray
+    ball_xyz: FloatArray
+    frames_delivered: npt.NDArray[np.int64]
+    planned_pos: FloatArray
+    planned_vel: FloatArray
+    executed_pos: FloatArray
+    executed_vel: FloatArray
+    frames: FloatArray
+    plan_t_s: FloatArray
+    selection: StrikeEvaluation | None
+    selection_t_s: float | None
+
+    @property
+    def verdict(self) -> str:
+        """The referee's verdict (``legal``, ``no_hit``, ...)."""
+        return str(self.record["verdict"])
+
+    @property
+    def strike(self) -> dict[str, Any] | None:
+        """The controller's strike against the actual hit (see ``record``), or None."""
+        s = self.record["strike"]
+        return None if s is None else dict(s)
+
+    def tick_at(self, t_s: float) -> int:
+        """Index of the first tick at or after ``t_s`` (world s), clipped to the trace."""
+        t = as_float(t_s, "t_s")
+        k = int(np.searchsorted(self.t_s, t - 1e-9))
+        return min(k, len(self.t_s) - 1)
+
+    def __len__(self) -> int:
+        return len(self.t_s)
+
+
+def trace_trial(
+    state: Any,
+    strategy: StrategyName = "fuzzy",
+    seed: int = 0,
+    index: int = 0,
+    noise_mm: float = DEFAULT_NOISE_MM,
+    drop: float = DEFAULT_DROP,
+    outliers: float = DEFAULT_OUTLIERS,
+    *,
+    height_m: float = DEFAULT_HEIGHT_M,
+    plane_y_m: float = DEFAULT_PLANE_Y_M,
+) -> TrialTrace:
+    """Runs one closed-loop trial and records every control tick (the GIL released).
+
+    The trial is the one :func:`run_trials` runs for row ``index`` of its states with the
+    same ``seed`` and options (the same world seed, the same loop): ``trace_trial(states[i],
+    s, seed, i)`` has the verdict, landing and strike of ``run_trials(states, s, seed)``'s
+    trial ``i``.
+
+    Args:
+        state: (9,) the incoming ball: position (m), velocity (m/s), spin (rad/s), table frame
+            T; at most 40 m/s and 1500 rad/s, above the floor (z >= -0.76 m).
+        strategy: ``"fuzzy"``, ``"fixed-height"`` or ``"virtual-plane"`` (see :func:`run_trials`).
+        seed: the run's seed, 0 <= seed < 2**64.
+        index: the trial's index in the run, 0 <= index < 2**64.
+        noise_mm, drop, outliers, height_m, plane_y_m: as :func:`run_trials`.
+
+    Returns:
+        :class:`TrialTrace`.
+
+    Raises:
+        ValueError: a state of the wrong shape, non-finite or implausible; an unknown
+            strategy; values out of range.
+        TypeError: non-numeric input, a non-integer seed or index.
+    """
+    arr = as_float_array(state, "state", (9,))
+    name, noise, p_drop, p_out, h, y = _run_options(strategy, noise_mm, drop, outliers, height_m, plane_y_m)
+    if isinstance(index, bool) or not isinstance(index, (numbers.Integral, np.integer)):
+        raise TypeError(f"index must be an int, not {type(index).__name__}")
+    if not 0 <= int(index) < 2**64:
+        raise ValueError(f"index must be in [0, 2**64), got {int(index)}")
+    run_seed = _seed(seed)
+    d = _core.trace_trial([float(v) for v in arr], name, run_seed, int(index), noise, p_drop, p_out, h, y)
+    sel = d["selection"]
+    evaluation = None
+    if sel is not None:
+        strike = None if sel["strike"] is None else _strike(sel["strike"])
+        reason = None if sel["reason"] is None else str(sel["reason"])
+        evaluation = StrikeEvaluation(str(sel["strategy"]), strike, reason, _tables(sel))
+    return TrialTrace(
+        strategy=name,
+        seed=run_seed,
+        index=int(index),
+        height_m=h,
+        plane_y_m=y,
+        record=dict(d["record"]),
+        t_s=d["t_s"],
+        ball_xyz=d["ball"],
+        frames_delivered=d["frames_delivered"],
+        planned_pos=d["planned_pos"],
+        planned_vel=d["planned_vel"],
+        executed_pos=d["executed_pos"],
+        executed_vel=d["executed_vel"],
+        frames=d["frames"],
+        plan_t_s=d["plan_t_s"],
+        selection=evaluation,
+        selection_t_s=None if sel is None else float(sel["t_s"]),
+    )

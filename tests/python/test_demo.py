@@ -37,15 +37,19 @@ def test_bad_state_files(tmp_path: Path) -> None:
 def test_demo_writes_plots(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
     monkeypatch.chdir(REPO)
     assert default_states_path().is_file()
-    assert main(["demo", "--limit", "12", "--out", str(tmp_path)]) == 0
+    assert main(["demo", "--limit", "12", "--out", str(tmp_path), "--no-progress"]) == 0
     text = capsys.readouterr().out
     assert "150ms" in text and "pos median" in text
     assert "return rate of reachable" in text
     for strategy in ("fuzzy", "fixed-height", "virtual-plane"):
         assert f"{strategy} |" in text
-    for name in ("return_rates.png", "landing_points.png", "prediction_side_view.png", "prediction_errors.png"):
+    assert "traced trial" in text and "|executed - planned| paddle position at the hit" in text
+    names = ["return_rates.png", "landing_points.png", "prediction_side_view.png", "prediction_errors.png"]
+    names += [f"paddle_path_{s}.png" for s in ("fuzzy", "fixed-height", "virtual-plane")] + ["strike_candidates.png"]
+    for name in names:
         png = tmp_path / name
-        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
+        assert png.stat().st_size > 20_000, name
 
 
 def test_demo_rejects_bad_arguments() -> None:

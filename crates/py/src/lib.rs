@@ -15,6 +15,7 @@ mod predict;
 mod pulse;
 mod sim;
 mod strike;
+mod trace;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -27,6 +28,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(strike::select_strike, m)?)?;
     m.add_function(wrap_pyfunction!(sim::run_trials, m)?)?;
     m.add_function(wrap_pyfunction!(config::parse_config, m)?)?;
+    m.add_function(wrap_pyfunction!(trace::trace_trial, m)?)?;
     m.add_class::<pulse::PyStepGenerator>()?;
     m.add_class::<control::PyController>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -11,7 +11,8 @@ use pingpong_core::math::Vec3;
 use pingpong_core::strike::{DEFAULT_STRIKE_HEIGHT_M, Strategy};
 use pingpong_sim::SimConfig;
 use pingpong_sim::states::{MAX_SPEED_M_S, MAX_SPIN_RAD_S, RealState};
-use pingpong_sim::trial::{Incoming, Summary, TrialRecord, TrialSetup, run_trials as sim_run};
+use pingpong_sim::trial::{Incoming, Summary, TrialRecord, TrialSetup, run_trials_from};
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -72,30 +73,59 @@ fn incoming_of(states: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Incoming>> {
     }
     let mut out = Vec::with_capacity(n);
     for (i, r) in a.outer_iter().enumerate() {
-        let bad = |why: &str| value_error(format!("states[{i}]: {why}"));
-        if r.iter().any(|x| !x.is_finite()) {
-            return Err(bad("contains NaN or infinite values"));
-        }
-        let state = BallState::new(
-            Vec3::new(r[0], r[1], r[2]),
-            Vec3::new(r[3], r[4], r[5]),
-            Vec3::new(r[6], r[7], r[8]),
-        );
-        if state.vel.norm() > MAX_SPEED_M_S {
-            return Err(bad("speed above 40 m/s"));
-        }
-        if state.spin.norm() > MAX_SPIN_RAD_S {
-            return Err(bad("spin above 1500 rad/s"));
-        }
-        if state.pos.z < -0.76 {
-            return Err(bad("below the floor (z < -0.76 m)"));
-        }
-        out.push(Incoming::Real(RealState {
-            id: i as u64,
-            state,
-        }));
+        let row: [f64; 9] = core::array::from_fn(|k| r[k]);
+        out.push(incoming_row(&row, i as u64, &format!("states[{i}]"))?);
     }
     Ok(out)
+}
+
+/// One state (position, velocity, spin; frame T) as a real incoming ball with the data-set
+/// id `id`; `name` prefixes the error messages.
+pub(crate) fn incoming_row(r: &[f64; 9], id: u64, name: &str) -> PyResult<Incoming> {
+    let bad = |why: &str| value_error(format!("{name}: {why}"));
+    if r.iter().any(|x| !x.is_finite()) {
+        return Err(bad("contains NaN or infinite values"));
+    }
+    let state = BallState::new(
+        Vec3::new(r[0], r[1], r[2]),
+        Vec3::new(r[3], r[4], r[5]),
+        Vec3::new(r[6], r[7], r[8]),
+    );
+    if state.vel.norm() > MAX_SPEED_M_S {
+        return Err(bad("speed above 40 m/s"));
+    }
+    if state.spin.norm() > MAX_SPIN_RAD_S {
+        return Err(bad("spin above 1500 rad/s"));
+    }
+    if state.pos.z < -0.76 {
+        return Err(bad("below the floor (z < -0.76 m)"));
+    }
+    Ok(Incoming::Real(RealState { id, state }))
+}
+
+/// The trials' setup: the default world with the camera's noise (σ per axis, mm), drop and
+/// outlier probabilities, the default controller with the named strategy.
+pub(crate) fn setup_of(
+    strategy: &str,
+    noise_mm: f64,
+    drop: f64,
+    outliers: f64,
+    height_m: f64,
+    plane_y_m: f64,
+) -> PyResult<TrialSetup> {
+    let strat = strategy_of(strategy, height_m, plane_y_m)?;
+    if !(noise_mm.is_finite() && (0.0..=500.0).contains(&noise_mm)) {
+        return Err(value_error(format!(
+            "noise_mm must be in [0, 500] mm, got {noise_mm}"
+        )));
+    }
+    let mut sim = SimConfig::default();
+    sim.vision.noise_sigma_m = [noise_mm * 1e-3; 3];
+    sim.vision.drop_probability = probability(drop, "drop")?;
+    sim.vision.outlier_probability = probability(outliers, "outliers")?;
+    Ok(TrialSetup::new(sim, ControllerConfig::default())
+        .map_err(|e| value_error(e.to_string()))?
+        .with_strategy(strat))
 }
 
 fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
@@ -142,7 +172,9 @@ fn rows<const K: usize>(py: Python<'_>, v: Vec<[f64; K]>) -> PyResult<Bound<'_, 
 
 /// Runs one closed-loop trial per row of `states` (position, velocity, spin; frame T; SI)
 /// with the named strategy, in parallel (rayon, all cores unless `threads`), the GIL
-/// released. Returns a dict: `summary` (the sim's `Summary`), and per trial `landing_xy`
+/// released. With `chunk`, the trials run `chunk` at a time (trial `i` keeps its seed
+/// `trial_seed(seed, i)`: the results do not depend on it) and `progress(done)` is called
+/// with the GIL held after each chunk; Ctrl-C is checked between chunks. Returns a dict: `summary` (the sim's `Summary`), and per trial `landing_xy`
 /// (n, 2), `landing_error_m`, `returned`, `reachable`, `in_play`, `strike_xyz` (n, 3: the
 /// controller's predicted strike point, frame T), `hit_xyz` (n, 3: the actual contact),
 /// `strike_error_m` (NaN where none), `verdict` and `miss_reason` (None for a legal return)
@@ -150,7 +182,8 @@ fn rows<const K: usize>(py: Python<'_>, v: Vec<[f64; K]>) -> PyResult<Bound<'_, 
 #[pyfunction]
 #[pyo3(signature = (
     states, strategy = "fuzzy", seed = 0, noise_mm = 2.0, drop = 0.01, outliers = 0.005,
-    height_m = DEFAULT_STRIKE_HEIGHT_M, plane_y_m = 0.2, threads = None
+    height_m = DEFAULT_STRIKE_HEIGHT_M, plane_y_m = 0.2, threads = None, chunk = None,
+    progress = None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn run_trials<'py>(
@@ -164,26 +197,24 @@ pub fn run_trials<'py>(
     height_m: f64,
     plane_y_m: f64,
     threads: Option<usize>,
+    chunk: Option<usize>,
+    progress: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let strat = strategy_of(strategy, height_m, plane_y_m)?;
-    if !(noise_mm.is_finite() && (0.0..=500.0).contains(&noise_mm)) {
-        return Err(value_error(format!(
-            "noise_mm must be in [0, 500] mm, got {noise_mm}"
-        )));
-    }
-    let mut sim = SimConfig::default();
-    sim.vision.noise_sigma_m = [noise_mm * 1e-3; 3];
-    sim.vision.drop_probability = probability(drop, "drop")?;
-    sim.vision.outlier_probability = probability(outliers, "outliers")?;
+    let setup = setup_of(strategy, noise_mm, drop, outliers, height_m, plane_y_m)?;
     if let Some(t) = threads
         && !(1..=256).contains(&t)
     {
         return Err(value_error(format!("threads must be in [1, 256], got {t}")));
     }
+    if chunk == Some(0) {
+        return Err(value_error("chunk must be >= 1"));
+    }
+    if let Some(p) = &progress
+        && !p.is_callable()
+    {
+        return Err(PyTypeError::new_err("progress must be callable or None"));
+    }
     let incoming = incoming_of(&states)?;
-    let setup = TrialSetup::new(sim, ControllerConfig::default())
-        .map_err(|e| value_error(e.to_string()))?
-        .with_strategy(strat);
     let pool = {
         let mut b = rayon::ThreadPoolBuilder::new();
         if let Some(t) = threads {
@@ -192,11 +223,21 @@ pub fn run_trials<'py>(
         b.build()
             .map_err(|e| value_error(format!("thread pool: {e}")))?
     };
-    let (results, wall) = py.detach(|| {
-        let t0 = Instant::now();
-        let r = pool.install(|| sim_run(&setup, seed, &incoming, &|_| {}));
-        (r, t0.elapsed().as_secs_f64())
-    });
+    let t0 = Instant::now();
+    let mut results = Vec::with_capacity(incoming.len());
+    for (k, part) in incoming
+        .chunks(chunk.unwrap_or(incoming.len()).max(1))
+        .enumerate()
+    {
+        let first = (k * chunk.unwrap_or(0)) as u64;
+        let r = py.detach(|| pool.install(|| run_trials_from(&setup, seed, first, part, &|_| {})));
+        results.extend(r);
+        if let Some(p) = &progress {
+            p.call1((results.len(),))?;
+        }
+        py.check_signals()?;
+    }
+    let wall = t0.elapsed().as_secs_f64();
     let n = results.len();
     let mut records: Vec<TrialRecord> = Vec::with_capacity(n);
     let mut errors: Vec<Option<String>> = Vec::with_capacity(n);

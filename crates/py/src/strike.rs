@@ -371,7 +371,7 @@ fn rows3(v: Vec<[f64; 3]>) -> PyResult<Array2<f64>> {
         .map_err(|e| value_error(e.to_string()))
 }
 
-fn evaluation_dict<'py>(
+pub(crate) fn evaluation_dict<'py>(
     py: Python<'py>,
     e: &StrikeEvaluation<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {

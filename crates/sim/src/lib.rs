@@ -17,7 +17,9 @@
 //! - [`states`]: loader of DeepMind's real post-hit ball states (JSON);
 //! - [`drive`]: the core's axis drivers on the world (one shared drive configuration);
 //! - [`trial`]: trials (the controller against the world, judged), the reachability
-//!   oracle, records, summaries, rallies; the `pingpong-sim` binary runs them.
+//!   oracle, records, summaries, rallies; the `pingpong-sim` binary runs them;
+//! - [`trace`]: one trial recorded tick by tick (ball, frames, planned and executed axes,
+//!   the strike selection) for plots.
 
 pub mod config;
 pub mod drive;
@@ -29,6 +31,7 @@ pub mod referee;
 pub mod rng;
 pub mod run_config;
 pub mod states;
+pub mod trace;
 pub mod trial;
 pub mod truth_ball;
 pub mod vision;

@@ -42,13 +42,13 @@ use serde::Serialize;
 
 use pingpong_core::ball::BallState;
 use pingpong_core::control::{
-    AbandonReason, AxisDrivers, ControlEvent, Controller, ControllerConfig, DriveConfig,
+    AbandonReason, AxisDrivers, Commands, ControlEvent, Controller, ControllerConfig, DriveConfig,
     DriveStats, Phase, StrikeInfo,
 };
 use pingpong_core::estimate::Observation as CoreObservation;
 use pingpong_core::math::Vec3;
 use pingpong_core::motion::AxisState;
-use pingpong_core::plan::{StrikeInput, plan_strike};
+use pingpong_core::plan::{AXES, StrikeInput, plan_strike};
 use pingpong_core::strike::{
     OutgoingMethod, ShotPhysics, ShotRequest, Strategy, StrikeError, outgoing_velocity_exact,
     outgoing_velocity_paper, racket_for,
@@ -373,6 +373,23 @@ fn abandon_name(r: AbandonReason) -> &'static str {
     }
 }
 
+/// One control tick of a trial as an observer of [`run_trial_observed`] sees it, after
+/// the world's step and the controller's tick (nothing in it feeds back into the trial).
+pub struct Tick<'a> {
+    /// The world after the step: time, truth ball, joints, the step's output (frames).
+    pub world: &'a World,
+    /// The controller after the tick.
+    pub controller: &'a Controller<f64>,
+    /// The tick's output: phase, the reference (the active plan's sample at the tick time,
+    /// frame M), plan id, strike, event.
+    pub commands: &'a Commands<f64>,
+    /// The controller's reference at the tick time before the tick: the `current` of a
+    /// selection made in this tick ([`Controller::evaluate_selection`]).
+    pub reference_before: &'a [AxisState<f64>; AXES],
+    /// The camera frame fed to the controller in this tick (camera clock, frame T).
+    pub frame: Option<CoreObservation<f64>>,
+}
+
 /// The loop shared by trials and rallies: the world, the controller, the drivers.
 struct Loop {
     world: World,
@@ -384,6 +401,10 @@ struct Loop {
     last_strike: Option<StrikeInfo<f64>>,
     hit_strike: Option<StrikeInfo<f64>>,
     clock_offset_us: u64,
+    /// The last tick's output, its reference before the tick, and its frame.
+    last: Commands<f64>,
+    before: [AxisState<f64>; AXES],
+    fed: Option<CoreObservation<f64>>,
 }
 
 impl Loop {
@@ -407,7 +428,20 @@ impl Loop {
             last_strike: None,
             hit_strike: None,
             clock_offset_us,
+            last: c,
+            before: c.reference,
+            fed: None,
         })
+    }
+
+    fn tick_view(&self) -> Tick<'_> {
+        Tick {
+            world: &self.world,
+            controller: &self.ctrl,
+            commands: &self.last,
+            reference_before: &self.before,
+            frame: self.fed,
+        }
     }
 
     /// One world step and one controller tick; returns the step's verdicts and whether the
@@ -434,7 +468,10 @@ impl Loop {
         if frame.is_some() {
             self.stats.frames += 1;
         }
+        self.before = self.ctrl.reference(now);
+        self.fed = frame;
         let c = self.ctrl.tick(now, frame, false);
+        self.last = c;
         match c.event {
             Some(ControlEvent::Planned) => self.stats.plans += 1,
             Some(ControlEvent::Hit) => {
@@ -494,6 +531,18 @@ pub fn run_trial(
     index: u64,
     incoming: &Incoming,
 ) -> Result<TrialRecord, TrialError> {
+    run_trial_observed(setup, seed, index, incoming, &mut |_| {})
+}
+
+/// [`run_trial`] with `observe` called after every control tick (the trial is the same:
+/// the observer only reads); `crate::trace` records a trial this way.
+pub fn run_trial_observed(
+    setup: &TrialSetup,
+    seed: u64,
+    index: u64,
+    incoming: &Incoming,
+    observe: &mut dyn FnMut(&Tick<'_>),
+) -> Result<TrialRecord, TrialError> {
     let wall = Instant::now();
     let tseed = trial_seed(seed, index);
     let mut sim = setup.sim.clone();
@@ -514,6 +563,7 @@ pub fn run_trial(
     let mut stroke: Option<StrokeRecord> = None;
     for _ in 0..max_steps {
         l.step(&mut verdicts)?;
+        observe(&l.tick_view());
         if stroke.is_none() {
             stroke = verdicts.first().copied();
         }
@@ -674,12 +724,25 @@ pub fn run_trials(
     incoming: &[Incoming],
     progress: &(dyn Fn(usize) + Sync),
 ) -> Vec<Result<TrialRecord, TrialError>> {
+    run_trials_from(setup, seed, 0, incoming, progress)
+}
+
+/// [`run_trials`] for a slice of a run that starts at trial `first_index`: trial
+/// `first_index + i` with `incoming[i]` (its seed `trial_seed(seed, first_index + i)`), so a
+/// run split into consecutive slices gives the same records as in one call.
+pub fn run_trials_from(
+    setup: &TrialSetup,
+    seed: u64,
+    first_index: u64,
+    incoming: &[Incoming],
+    progress: &(dyn Fn(usize) + Sync),
+) -> Vec<Result<TrialRecord, TrialError>> {
     let done = AtomicUsize::new(0);
     incoming
         .par_iter()
         .enumerate()
         .map(|(i, inc)| {
-            let r = run_trial(setup, seed, i as u64, inc);
+            let r = run_trial(setup, seed, first_index + i as u64, inc);
             let n = done.fetch_add(1, Ordering::Relaxed) + 1;
             progress(n);
             r

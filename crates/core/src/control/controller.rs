@@ -7,7 +7,10 @@ use crate::estimate::{Estimator, Observation};
 use crate::math::{Real, Vec3, lit};
 use crate::motion::AxisState;
 use crate::plan::{AXES, PlanError, StrikeInput, StrikeTrajectory, plan_stop, plan_strike};
-use crate::strike::{BounceSearch, Strategy, StrategyKind, StrikeError, select_strike};
+use crate::strike::{
+    BounceSearch, Robot, SelectParams, Strategy, StrategyKind, StrikeError, StrikeEvaluation,
+    evaluate_strike, select_strike,
+};
 
 /// Frames of the estimator's window.
 pub const WINDOW: usize = 16;
@@ -323,17 +326,7 @@ impl<T: Real> Controller<T> {
         if ball.vel.y >= T::zero() {
             return self.abandon(now_us, AbandonReason::BallGone).or(event);
         }
-        let mut select = self.cfg.select;
-        select.candidates.bounce = if self.est.own_half_bounce_seen() {
-            BounceSearch::Behind
-        } else {
-            BounceSearch::Ahead
-        };
-        let robot = crate::strike::Robot {
-            limits: self.cfg.limits,
-            current: self.reference(now_us),
-            home: self.cfg.home,
-        };
+        let (select, robot) = self.selection_inputs(self.reference(now_us));
         let choice = select_strike(
             &self.cfg.strategy,
             &ball,
@@ -406,6 +399,50 @@ impl<T: Real> Controller<T> {
                 event
             }
         }
+    }
+
+    /// The selection's parameters and robot for a selection from the reference `current`:
+    /// the bounce search follows the estimator (behind once the robot-half bounce was seen).
+    fn selection_inputs(&self, current: [AxisState<T>; AXES]) -> (SelectParams<T>, Robot<T>) {
+        let mut select = self.cfg.select;
+        select.candidates.bounce = if self.est.own_half_bounce_seen() {
+            BounceSearch::Behind
+        } else {
+            BounceSearch::Ahead
+        };
+        let robot = Robot {
+            limits: self.cfg.limits,
+            current,
+            home: self.cfg.home,
+        };
+        (select, robot)
+    }
+
+    /// The strike selection that [`tick`](Self::tick) runs, with every candidate and its
+    /// criteria ([`evaluate_strike`], which [`select_strike`] wraps): the estimator's
+    /// prediction at `now_us`, the robot at the reference `current`, the configured strategy,
+    /// model and target, strike times relative to `now_us` (s). Called after a tick that
+    /// planned at `now_us` with the reference of before that tick, it gives the tables of the
+    /// strike that was planned (for records and plots; the controller does not use it).
+    pub fn evaluate_selection(
+        &self,
+        now_us: u64,
+        current: [AxisState<T>; AXES],
+    ) -> Result<StrikeEvaluation<T>, StrikeError> {
+        let now = self
+            .est
+            .predict(now_us)
+            .map_err(|_| StrikeError::Infeasible("no usable track"))?;
+        let (select, robot) = self.selection_inputs(current);
+        evaluate_strike(
+            &self.cfg.strategy,
+            &now.state,
+            T::zero(),
+            &self.cfg.model,
+            &robot,
+            &self.cfg.target,
+            &select,
+        )
     }
 
     /// `true` once the ball is past the robot's end of the table (frame T).
