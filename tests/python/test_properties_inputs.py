@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import pingpong
@@ -464,8 +464,7 @@ def test_config_bad_values_name_the_key(section: str, data: st.DataObject, value
     section=st.sampled_from(sorted(KEYS)),
 )
 def test_config_unknown_keys_are_refused(typo: str, section: str) -> None:
-    if typo in KEYS[section]:
-        return
+    assume(typo not in KEYS[section])
     with pytest.raises(ValueError, match=f"unknown key {section}.{typo}"):
         config.loads(f"[{section}]\n{typo} = 1\n")
     if typo not in KEYS:
