@@ -458,11 +458,12 @@ pub(crate) fn change_in_travel<T: Real>(
     change_inside(c, &mut (p0, v0, a0), lim.min - tol, lim.max + tol)
 }
 
-/// The hesitation members (when `a0` already points the way the velocity must change):
-/// ramp the acceleration back towards 0 for `τ`, then the time-optimal change to
-/// `(v1, 0)`, then a cruise at `v1` to exactly `t`. `τ = 0` is the time-optimal change, the
-/// largest `τ` (bisection) leaves no cruise; these cover more distance (in the direction
-/// of `v0`) than every cruise member near the minimum time.
+/// The hesitation members: ramp the acceleration from `a0` towards 0 for `τ <= τ0 =
+/// |a0|/j`, or all the way and then pause (cruise) at the settle velocity `vs` for
+/// `τ − τ0`; then the time-optimal change to `(v1, 0)`; then a cruise at `v1` to exactly
+/// `t`. `τ = 0` is the time-optimal change, the largest `τ` leaves no final cruise. They
+/// reach what the cruise members cannot near the minimum time (a late or paused velocity
+/// change, e.g. close to the end of the travel).
 #[derive(Clone, Copy, Debug)]
 struct Hesitation<T: Real> {
     v0: T,
@@ -470,54 +471,55 @@ struct Hesitation<T: Real> {
     v1: T,
     t: T,
     acc: T,
-    /// Jerk of the hesitation phase, `−dir · jerk_max`.
+    /// Jerk of the ramp, `−sign(a0) · jerk_max`.
     j: T,
     jerk: T,
+    /// `|a0| / jerk_max`.
+    tau0: T,
     /// The largest `τ`.
     tau_max: T,
 }
 
 impl<T: Real> Hesitation<T> {
     fn new(v0: T, a0: T, v1: T, t: T, lim: &AxisLimits<T>, jerk: T) -> Option<Self> {
-        let acc = lim.acc_max;
-        let s = change(v0, a0, v1, acc, jerk).dir;
-        if s * a0 <= T::zero() {
-            return None;
-        }
         let mut me = Self {
             v0,
             a0,
             v1,
             t,
-            acc,
-            j: -s * jerk,
+            acc: lim.acc_max,
+            j: if a0 > T::zero() { -jerk } else { jerk },
             jerk,
+            tau0: a0.abs() / jerk,
             tau_max: T::zero(),
         };
-        let tau0 = a0.abs() / jerk;
         if me.duration(T::zero()) > t {
             return None;
         }
-        me.tau_max = if me.duration(tau0) <= t {
-            tau0
+        let at_vs = me.duration(me.tau0);
+        me.tau_max = if at_vs <= t {
+            me.tau0 + (t - at_vs)
         } else {
-            let tol = lit::<T>(4.0) * T::default_epsilon() * (T::one() + tau0);
-            root(tau0, T::zero(), tol, |x| me.duration(x) - t).1
+            let tol = lit::<T>(4.0) * T::default_epsilon() * (T::one() + me.tau0);
+            root(me.tau0, T::zero(), tol, |x| me.duration(x) - t).1
         };
         Some(me)
     }
 
-    /// State after hesitating for `tau`.
+    /// State after the ramp (and pause) of `tau`.
     #[inline]
     fn state(&self, tau: T) -> (T, T) {
         let half = lit::<T>(0.5);
-        (
-            self.v0 + tau * (self.a0 + half * self.j * tau),
-            self.a0 + self.j * tau,
-        )
+        let r = tau.min(self.tau0);
+        let a = if tau >= self.tau0 {
+            T::zero()
+        } else {
+            self.a0 + self.j * r
+        };
+        (self.v0 + r * (self.a0 + half * self.j * r), a)
     }
 
-    /// Time of hesitation and change (without the final cruise).
+    /// Time of ramp, pause and change (without the final cruise).
     #[inline]
     fn duration(&self, tau: T) -> T {
         let (v, a) = self.state(tau);
@@ -529,18 +531,21 @@ impl<T: Real> Hesitation<T> {
     fn displacement(&self, tau: T) -> T {
         let half = lit::<T>(0.5);
         let sixth = lit::<T>(1.0 / 6.0);
+        let r = tau.min(self.tau0);
         let (v, a) = self.state(tau);
         let c = change(v, a, self.v1, self.acc, self.jerk);
-        let x = tau * (self.v0 + tau * (half * self.a0 + tau * sixth * self.j));
+        let x = r * (self.v0 + r * (half * self.a0 + r * sixth * self.j)) + v * (tau - r);
         x + c.displacement(v, a) + self.v1 * (self.t - tau - c.duration())
     }
 
     /// The member `tau`.
     fn profile(&self, tau: T) -> Profile<T> {
+        let r = tau.min(self.tau0);
         let (v, a) = self.state(tau);
         let c = change(v, a, self.v1, self.acc, self.jerk);
         let mut p = Profile::default();
-        p.push(tau, self.j, a);
+        p.push(r, self.j, a);
+        p.push(tau - r, T::zero(), T::zero());
         p.push_change(&c);
         p.push(self.t - tau - c.duration(), T::zero(), T::zero());
         p
@@ -665,33 +670,34 @@ pub(crate) fn approach<T: Real>(
             }
         }
     }
-    let candidates = ends
-        .into_iter()
-        .flatten()
-        .map(|(vc, f)| (member(v0, a0, vc, v1, t, acc, jerk).0, f))
-        .chain(hes.map(|h| (h.profile(h.tau_max), h.displacement(h.tau_max))));
-    // The tightest bracket of d among the members inside the travel.
-    let mut below: Option<(Profile<T>, T)> = None;
-    let mut above: Option<(Profile<T>, T)> = None;
-    for (p, f) in candidates {
-        if f <= d && below.is_none_or(|(_, g)| f > g) && p.inside(p0, v0, a0, lo, hi) {
-            below = Some((p, f));
-        }
-        if f >= d && above.is_none_or(|(_, g)| f < g) && p.inside(p0, v0, a0, lo, hi) {
-            above = Some((p, f));
-        }
+    // Blends of a member below d and one above it: the tightest pair whose blend stays in
+    // the travel (a blend can stay inside although one of its members leaves it).
+    let mut cands: [Option<(Profile<T>, T)>; 5] = [None; 5];
+    for (slot, (vc, f)) in cands.iter_mut().zip(ends.into_iter().flatten()) {
+        *slot = Some((member(v0, a0, vc, v1, t, acc, jerk).0, f));
     }
-    match (below, above) {
-        (Some((pb, fb)), Some((pa, fa))) => {
-            let lam = if fa > fb {
-                (fa - d) / (fa - fb)
+    if let (Some(slot), Some(h)) = (cands.get_mut(4), &hes) {
+        *slot = Some((h.profile(h.tau_max), h.displacement(h.tau_max)));
+    }
+    let mut best: Option<(Profile<T>, T)> = None;
+    for (pb, fb) in cands.iter().flatten().filter(|(_, f)| *f <= d) {
+        for (pa, fa) in cands.iter().flatten().filter(|(_, f)| *f >= d) {
+            let gap = *fa - *fb;
+            if best.is_some_and(|(_, g)| gap >= g) {
+                continue;
+            }
+            let lam = if gap > T::zero() {
+                (*fa - d) / gap
             } else {
                 T::one()
             };
-            Ok(blend(&pb, &pa, lam.max(T::zero()).min(T::one()), a0))
+            let bl = blend(pb, pa, lam.max(T::zero()).min(T::one()), a0);
+            if bl.inside(p0, v0, a0, lo, hi) {
+                best = Some((bl, gap));
+            }
         }
-        _ => Err(fail),
     }
+    best.map(|(p, _)| p).ok_or(fail)
 }
 
 /// The time-optimal jerk-limited move from rest at `from` to rest at `to`:

@@ -291,8 +291,8 @@ fn random_motion(
 }
 
 /// Requests reachable by construction — the end state of a random admissible jerk-limited
-/// motion, at its time — are planned (the refusal rate is measured and must stay small:
-/// the profile family's travel check is not exact).
+/// motion, at its time — are planned (the refusal rate is measured and must stay below
+/// 0.1 %: see the comment at the end).
 #[test]
 fn reachable_jerk_requests() {
     let limits = jerk_sets()[0];
@@ -368,9 +368,12 @@ fn reachable_jerk_requests() {
     std::println!("reachable jerk: {refused} refused of {tested}; first {first_refusal:?}");
     assert!(tested >= cases / 2, "{tested}");
     std::println!("reachable jerk: {tested} tested");
-    // Not complete yet: measured, bounded.
+    // The family is not complete at the travel's ends near the minimum time (a motion that
+    // touches the end of the travel with v = 0 and a != 0 is not a member nor a blend of
+    // members inside the travel): measured 0 of 3 000 (debug) and 2 of 30 000 (release)
+    // refused; bounded here at 0.1 %.
     assert!(
-        refused * 20 <= tested,
+        refused * 1000 <= tested,
         "{refused} of {tested}: {first_refusal:?}"
     );
 }
