@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numbers
+import os
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -10,6 +12,36 @@ import numpy as np
 
 TABLE_HALF_LENGTH_M = 1.37
 NET_HEIGHT_M = 0.1525
+
+
+def _check_path(path: Any) -> None:
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"path must be a str or a Path, not {type(path).__name__}")
+
+
+def _check_trace(trace: Any, name: str) -> None:
+    from pingpong.sim import TrialTrace
+
+    if not isinstance(trace, TrialTrace):
+        raise TypeError(f"{name} must be a pingpong.sim.TrialTrace, not {type(trace).__name__}")
+
+
+def _check_rows(rows: Any) -> None:
+    """Summaries of :func:`return_rate_figure`: counts that are ints with 0 <= n <= d."""
+    if not isinstance(rows, (list, tuple)):
+        raise TypeError(f"rows must be a list of summaries, not {type(rows).__name__}")
+    for i, r in enumerate(rows):
+        if not isinstance(r, Mapping):
+            raise TypeError(f"rows[{i}] must be a summary mapping, not {type(r).__name__}")
+        missing = [k for k in ("strategy", "returned_reachable", "reachable", "returned", "trials") if k not in r]
+        if missing:
+            raise ValueError(f"rows[{i}] lacks {', '.join(missing)}")
+        for n, d in (("returned_reachable", "reachable"), ("returned", "trials")):
+            for k in (n, d):
+                if isinstance(r[k], bool) or not isinstance(r[k], (numbers.Integral, np.integer)):
+                    raise TypeError(f"rows[{i}][{k!r}] must be an int, not {type(r[k]).__name__}")
+            if not 0 <= r[n] <= r[d]:
+                raise ValueError(f"rows[{i}]: need 0 <= {n} <= {d}, got {r[n]} and {r[d]}")
 
 
 def _pyplot() -> Any:
@@ -96,7 +128,13 @@ def return_rate_figure(rows: list[dict[str, Any]], path: Path) -> Path:
 
     ``rows``: per strategy ``{"strategy", "returned_reachable", "reachable", "returned",
     "trials"}``; two bars each: of the reachable balls and of all trials.
+
+    Raises:
+        TypeError, ValueError: rows that are not such summaries (counts not ints, more
+            returns than balls), a path that is not a path.
     """
+    _check_rows(rows)
+    _check_path(path)
     from pingpong.sim import wilson_interval
 
     plt = _pyplot()
@@ -148,7 +186,31 @@ def landing_points_figure(
 
     ``landings``: strategy -> (k, 2) landing points, m, frame T (NaN rows are skipped);
     ``errors_m``: strategy -> median landing error, m (drawn as a circle round the target).
+
+    Raises:
+        TypeError, ValueError: landings that are not (k, 2) real arrays, a non-finite or
+            misshapen target, a path that is not a path.
     """
+    from pingpong._validate import as_float_array
+
+    if not isinstance(landings, Mapping):
+        raise TypeError(f"landings must be a mapping strategy -> (k, 2) array, not {type(landings).__name__}")
+    checked = {}
+    for name, xy in landings.items():
+        if isinstance(xy, (str, bytes)) or not isinstance(xy, (np.ndarray, list, tuple)):
+            raise TypeError(f"landings[{name!r}] must be a (k, 2) array, not {type(xy).__name__}")
+        a = np.asarray(xy)
+        if a.size == 0:
+            a = np.zeros((0, 2))
+        if a.dtype.kind not in "fiu":
+            raise TypeError(f"landings[{name!r}] must be a real array, got dtype {a.dtype}")
+        if a.ndim != 2 or a.shape[1] != 2:
+            raise ValueError(f"landings[{name!r}] must have shape (k, 2), got {a.shape}")
+        checked[name] = a.astype(np.float64)  # NaN rows allowed: skipped
+    landings = checked
+    t = as_float_array(target_xy, "target_xy", (2,))
+    target_xy = (float(t[0]), float(t[1]))
+    _check_path(path)
     plt = _pyplot()
     n = max(len(landings), 1)
     fig, axes = plt.subplots(
@@ -196,7 +258,20 @@ def strike_plan_figure(traj: Any, path: Path, n: int = 600) -> Path:
 
     As the first paper's figures 5-6: ``traj`` is a :class:`pingpong.StrikeTrajectory`
     (frame M, m and m/s); sampled at ``n`` times over ``[0, duration_s]``.
+
+    Raises:
+        TypeError: ``traj`` is not a StrikeTrajectory, ``n`` not an int, a path that is not
+            a path. ValueError: ``n < 2``.
     """
+    from pingpong.plan import StrikeTrajectory
+
+    if not isinstance(traj, StrikeTrajectory):
+        raise TypeError(f"traj must be a pingpong.StrikeTrajectory, not {type(traj).__name__}")
+    if isinstance(n, bool) or not isinstance(n, (numbers.Integral, np.integer)):
+        raise TypeError(f"n must be an int, not {type(n).__name__}")
+    if not 2 <= int(n) <= 10**7:
+        raise ValueError(f"n must be in [2, 10**7], got {n}")
+    _check_path(path)
     plt = _pyplot()
     t_end = max(float(traj.duration_s), float(traj.t_hit_s)) * 1.05
     ts = np.linspace(0.0, t_end, n)
@@ -244,7 +319,12 @@ def paddle_path_figure(trace: Any, path: Path) -> Path:
     the planned strike point ``*`` and where the executed paddle was at the planned hit
     time; the ball's track near the robot in grey. Right: the X and Y axis speeds (m/s)
     against world time (s), planned and executed, the planned hit time and paddle velocity.
+
+    Raises:
+        TypeError: ``trace`` is not a TrialTrace, a path that is not a path.
     """
+    _check_trace(trace, "trace")
+    _check_path(path)
     plt = _pyplot()
     a, b = _window(trace)
     k = (trace.t_s >= a) & (trace.t_s <= b)
@@ -317,7 +397,15 @@ def strike_candidates_figure(traces: Mapping[str, Any], path: Path) -> Path:
     U1 on the path the controller predicted at its last plan (filled: passed the travel-box
     and time checks; hollow: refused), the fuzzy stage-2 points, the selected point and the
     actual contact; the travel box of the paddle centre shaded, the strategy's plane drawn.
+
+    Raises:
+        TypeError: not a mapping of TrialTrace, a path that is not a path.
     """
+    if not isinstance(traces, Mapping):
+        raise TypeError(f"traces must be a mapping strategy -> TrialTrace, not {type(traces).__name__}")
+    for name, tr in traces.items():
+        _check_trace(tr, f"traces[{name!r}]")
+    _check_path(path)
     plt = _pyplot()
     n = max(len(traces), 1)
     fig, axes = plt.subplots(n, 1, figsize=(12.0, 3.0 * n), squeeze=False, sharex=True)

@@ -80,7 +80,12 @@ class Flag:
     """A bool (only for the functions that check it strictly)."""
 
 
-Kind = Arr | Num | Int | Choice | Flag
+@dataclass(frozen=True)
+class Fn:
+    """A callable or None."""
+
+
+Kind = Arr | Num | Int | Choice | Flag | Fn
 
 
 class _Opaque:
@@ -165,6 +170,8 @@ def bad_value(kind: Kind) -> st.SearchStrategy[Any]:
     if isinstance(kind, Choice):
         wrong = [v for v in WRONG_TYPES if not (v is None and kind.optional)]
         return st.sampled_from(["", "bogus", "FUZZY", " fuzzy", "x" * 300, 1, 1.5, *wrong])
+    if isinstance(kind, Fn):
+        return st.sampled_from(["print", 1.5, [print], _Opaque(), True])
     return st.sampled_from([None, "yes", 1.5, [True], _Opaque()])
 
 
@@ -367,6 +374,28 @@ CASES: list[Case] = [
             threads=Int((0, 257), optional=True),
         ),
     ),
+    Case(
+        "run_trials chunks",
+        sim.run_trials,
+        dict(states=STATES, threads=1, chunk_size=1, progress=lambda n: None),
+        dict(chunk_size=Int((0, -1), optional=True), progress=Fn()),
+    ),
+    Case(
+        "trace_trial",
+        sim.trace_trial,
+        dict(state=STATES[0], strategy="fixed-height", seed=0, index=0, noise_mm=2.0, drop=0.01, outliers=0.005, height_m=0.22, plane_y_m=0.2),
+        dict(
+            state=Arr((9,)),
+            strategy=Choice(),
+            seed=Int((-1, 2**64)),
+            index=Int((-1, 2**64)),
+            noise_mm=Num((-1.0, 501.0)),
+            drop=Num((-0.1, 1.5)),
+            outliers=Num((-0.1, 1.5)),
+            height_m=Num((0.0, 1.5)),
+            plane_y_m=Num((-1.5, 3.5)),
+        ),
+    ),
     Case("wilson_interval", sim.wilson_interval, dict(successes=3, trials=10, z=1.96), dict(successes=Int((-1, 11)), trials=Int((-1,)), z=Num((0.0, -1.0)))),
 ]
 
@@ -541,3 +570,32 @@ def test_the_cli_plan_exits_cleanly_on_any_numbers(strike: list[str], t_hit: str
     assert code in (0, 1, 2) and "Traceback" not in out.err
     if code == 0:
         assert "t_hit" in out.out and "nan" not in out.out
+
+
+# ------------------------------------------------------------------------------ the plots
+
+PLOT_BAD: tuple[Any, ...] = (None, "x", 1.5, [1, 2], {"a": 1}, _Opaque(), np.zeros((2, 3)))
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(
+    which=st.sampled_from(["strike_plan", "paddle_path", "candidates", "return_rate", "landing", "landing_target"]),
+    bad=st.sampled_from(PLOT_BAD),
+)
+def test_plots_refuse_bad_input_before_drawing(tmp_path: Path, which: str, bad: Any) -> None:
+    from pingpong import plot
+
+    assume(not (which == "landing_target" and isinstance(bad, list)))  # [1, 2] is a target
+    out = tmp_path / "f.png"
+    out.unlink(missing_ok=True)
+    calls: dict[str, Callable[[], Any]] = {
+        "strike_plan": lambda: plot.strike_plan_figure(bad, out),
+        "paddle_path": lambda: plot.paddle_path_figure(bad, out),
+        "candidates": lambda: plot.strike_candidates_figure({"fuzzy": bad}, out),
+        "return_rate": lambda: plot.return_rate_figure([bad], out),
+        "landing": lambda: plot.landing_points_figure({"fuzzy": bad}, (0.0, 0.9), out),
+        "landing_target": lambda: plot.landing_points_figure({"fuzzy": np.zeros((1, 2))}, bad, out),
+    }
+    with pytest.raises((ValueError, TypeError)):
+        calls[which]()
+    assert not out.exists()
