@@ -836,6 +836,41 @@ mod tests {
     }
 
     #[test]
+    fn blends_and_hesitations_end_where_they_should() {
+        let lim = AxisLimits::<f64>::new(-10.0, 10.0, 4.0, 20.0);
+        let (v0, a0, v1, t, j) = (1.0, -15.0, -1.5, 0.3, 800.0);
+        let (pa, fa) = member(v0, a0, -1.6, v1, t, 20.0, j);
+        let (pb, fb) = member(v0, a0, 1.2, v1, t, 20.0, j);
+        for lam in [0.0, 0.3, 0.5, 1.0] {
+            let b = blend(&pa, &pb, lam, a0);
+            let (p, v, a, tt) = end_of(0.0, v0, a0, &b);
+            assert!(
+                (p - (lam * fa + (1.0 - lam) * fb)).abs() < 1e-12,
+                "{lam}: {p}"
+            );
+            assert!((v - v1).abs() < 1e-12 && a.abs() < 1e-9 && (tt - t).abs() < 1e-12);
+            assert!(b.len <= 13);
+            // The blend's jerk is within the limit, its phase ends carry the acceleration.
+            let mut acc = a0;
+            for ph in b.used() {
+                assert!(ph.jerk.abs() <= j * (1.0 + 1e-12));
+                acc += ph.jerk * ph.dur;
+                assert!((acc - ph.a_end).abs() < 1e-9 && acc.abs() <= 20.0 + 1e-9);
+            }
+        }
+        // Hesitation: from the time-optimal change (τ = 0) to the longest, each lasting t and
+        // ending at (v1, 0) with the displacement it reports.
+        let h = Hesitation::new(v0, a0, v1, t, &lim, j).expect("fits");
+        assert!(h.tau_max > h.tau0);
+        for k in 0..=4 {
+            let tau = h.tau_max * k as f64 / 4.0;
+            let (p, v, a, tt) = end_of(0.0, v0, a0, &h.profile(tau));
+            assert!((p - h.displacement(tau)).abs() < 1e-12 && (v - v1).abs() < 1e-12);
+            assert!(a.abs() < 1e-9 && (tt - t).abs() < 1e-12);
+        }
+    }
+
+    #[test]
     fn domain_splits_in_two() {
         // a0 drives the velocity up to vs = 1.0 + 400/2000 = 1.2 while the target is -2: the
         // changes towards vs and towards v1 are quick, in between both are long.
