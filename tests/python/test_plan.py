@@ -493,9 +493,15 @@ def test_plan_strike_with_jerk_limits(form: str) -> None:
 def test_jerk_inf_is_no_jerk_limit() -> None:
     inf = np.column_stack([pingpong.default_limits(), np.full(5, math.inf)])
     a = pingpong.plan_strike(REST, POSE, PADDLE_V, 0.4)
-    b = pingpong.plan_strike(REST, POSE, PADDLE_V, 0.4, inf)
-    for axis in range(5):
-        np.testing.assert_array_equal(a.pieces(axis), b.pieces(axis))
+    for limits in (inf, {"X": {"jerk_max": math.inf}}, {"X": [-0.8, 0.8, 3.5, 20.0, math.inf]}):
+        b = pingpong.plan_strike(REST, POSE, PADDLE_V, 0.4, limits)
+        for axis in range(5):
+            np.testing.assert_array_equal(a.pieces(axis), b.pieces(axis))
+    # a full row of 5 and the (5, 5) array give the same jerk-limited plan
+    row = pingpong.plan_strike(REST, POSE, PADDLE_V, 0.4, {"X": [-0.8, 0.8, 3.5, 20.0, 800.0]})
+    arr = np.column_stack([pingpong.default_limits(), [800.0] + [math.inf] * 4])
+    np.testing.assert_array_equal(row.pieces(0), pingpong.plan_strike(REST, POSE, PADDLE_V, 0.4, arr).pieces(0))
+    assert np.any(row.pieces(0)[:, 5] != 0.0)  # cubic pieces: jerk-limited
     # a jerk limit makes the rest-to-rest move longer: the earliest time grows
     pose = [0.5, 0.3, 0.3, 0.0, 0.0]
     with pytest.raises(pingpong.InfeasibleError) as plain:
@@ -590,6 +596,8 @@ def test_strike_bad_times_raise_value_error(t: float) -> None:
         dict(t_hit_s=None),
         dict(limits="limits"),
         dict(limits={"X": {"acc_max": "fast"}}),
+        dict(limits={"X": {"jerk_max": "fast"}}),
+        dict(limits={"X": {"jerk_max": True}}),
     ],
 )
 def test_strike_bad_types_raise_type_error(kw: dict[str, Any]) -> None:
