@@ -508,7 +508,8 @@ def test_jerk_inf_is_no_jerk_limit() -> None:
         pingpong.plan_strike(REST, pose, [0.0, 0.0, 0.0], 0.1)
     with pytest.raises(pingpong.InfeasibleError) as jerky:
         pingpong.plan_strike(REST, pose, [0.0, 0.0, 0.0], 0.1, {"X": {"jerk_max": 500.0}})
-    assert jerky.value.earliest_t_hit_s > plain.value.earliest_t_hit_s
+    t_jerky, t_plain = jerky.value.earliest_t_hit_s, plain.value.earliest_t_hit_s
+    assert t_jerky is not None and t_plain is not None and t_jerky > t_plain
 
 
 def test_infeasible_error_examples() -> None:
