@@ -70,7 +70,9 @@ def fuzzy_decide(criteria: Any, weights: Any) -> tuple[int, FloatArray]:
         raise ValueError("weights must be >= 0")
     if not np.any(w > 0.0):
         raise ValueError("weights must not all be 0")
-    index, distances = _core.fuzzy_decide(c, w)
+    # Eq 6 uses a_i / mean(a): scale-free, so scale by the largest weight first; otherwise
+    # subnormal weights (5e-324) have a mean that underflows to 0 and the core refuses them.
+    index, distances = _core.fuzzy_decide(c, np.ascontiguousarray(w / w.max()))
     return int(index), distances
 
 

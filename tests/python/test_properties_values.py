@@ -105,8 +105,16 @@ def test_fuzzy_decide_matches_eqs_3_to_7(n: int, m: int, data_: st.DataObject) -
     mu = np.where(span > 0, (c - lo) / np.where(span > 0, span, 1.0), 0.0)
     assert d.shape == (m,) and np.all(np.isfinite(d))
     assert d[index] == d.min() and index == int(np.argmin(d))
-    ref = np.sqrt((((w / w.mean())[:, None] * mu) ** 2).sum(axis=0))
+    wn = w / w.max()  # scale-free; keeps subnormal weights from underflowing
+    ref = np.sqrt((((wn / wn.mean())[:, None] * mu) ** 2).sum(axis=0))
     np.testing.assert_allclose(d, ref, rtol=1e-9, atol=1e-12)
+
+
+def test_fuzzy_decide_takes_subnormal_weights() -> None:
+    # Found by hypothesis: the mean of (0, 5e-324) underflows to 0 and the core refused it.
+    i, d = pingpong.fuzzy_decide([[0.0, 1.0], [2.0, 0.0]], [0.0, 5e-324])
+    assert i == 1 and np.all(np.isfinite(d))
+    np.testing.assert_allclose(d, [2.0, 0.0])
 
 
 @EXAMPLES
