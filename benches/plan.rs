@@ -23,7 +23,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use pingpong::core::math::{Real, lit};
 use pingpong::core::motion::AxisState;
 use pingpong::core::plan::{
-    AXES, GantryLimits, PlanError, StrikeInput, StrikeTrajectory, plan_strike, plan_strike_into,
+    AXES, GantryLimits, PlanError, StrikeInput, StrikeTrajectory, check_strike, plan_strike,
+    plan_strike_into,
 };
 use rsruckig::prelude::*;
 use ruckig_cpp_bench::{CppRuckig, Problem};
@@ -353,6 +354,21 @@ fn bench(c: &mut Criterion) {
         );
     }
     let ((ours, _), _) = per_request::<f64>(&ok);
+    let limits = GantryLimits::<f64>::default();
+    let (cm, cw) = median_worst(
+        ok.iter()
+            .map(|r| {
+                best_of(|| {
+                    let _ = black_box(check_strike(black_box(r), &limits));
+                })
+            })
+            .collect(),
+    );
+    println!(
+        "check_strike (the reach check: validation + approaches, no pieces), same {} requests: \
+         median {cm:.0} ns, worst {cw:.0} ns",
+        ok.len()
+    );
     let (rm, rw, met, left, refused) = ruckig_per_request(&ok);
     println!(
         "rsruckig same {} requests (approach only, 2nd order): median {rm:.0} ns, worst {rw:.0} ns; \
