@@ -30,7 +30,8 @@ def simulate_ball(
     Returns:
         float64 array (N, 10): columns ``t, x, y, z, vx, vy, vz, wx, wy, wz``, starting
         with the initial state at t = 0 and ending at the floor (z <= -0.76 m + r), on
-        the net or a table edge, or at ``duration_s``.
+        the net or a table edge, or after ``ceil(duration_s / dt_s)`` steps (the last row's
+        ``t`` is ``duration_s`` rounded up to a whole step, so at most ``dt_s`` beyond it).
 
     Raises:
         ValueError: non-finite values, wrong shapes, non-positive durations or steps.
