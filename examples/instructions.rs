@@ -38,7 +38,13 @@ fn main() {
         use pingpong::core::plan::{GantryLimits, StrikeInput, StrikeTrajectory, plan_strike_into};
         let s = |pos, vel| AxisState { pos, vel, acc: 0.0 };
         let input = StrikeInput::new(
-            [s(-0.2, 1.0), s(0.4, -0.5), s(0.3, 0.2), s(0.1, 0.0), s(0.0, 0.0)],
+            [
+                s(-0.2, 1.0),
+                s(0.4, -0.5),
+                s(0.3, 0.2),
+                s(0.1, 0.0),
+                s(0.0, 0.0),
+            ],
             [0.35, 0.45, 0.28, 0.3, -0.2],
             [1.2, 2.0, 0.3, 0.0, 0.0],
             0.35,
