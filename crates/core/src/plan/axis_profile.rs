@@ -108,6 +108,7 @@ fn upper_vc<T: Real>(d: T, v0: T, v1: T, t: T, acc: T, vmax: T, tol: T) -> Optio
 /// From `(p0, v0)` to `(p1, v1)` in exactly `t` with `|a| <= acc_max`, `|v| <= vel_max`
 /// and the travel `[min, max]` (see the module docs). `v0`, `v1` must be within the
 /// velocity limit and `p0`, `p1` within the travel (the caller checks).
+#[inline]
 pub(crate) fn approach<T: Real>(
     p0: T,
     v0: T,

@@ -293,7 +293,8 @@ pub(super) fn plan_strike_jerk_into<T: Real>(
     limits: &GantryLimits<T>,
     out: &mut StrikeTrajectory<T>,
 ) -> Result<(), PlanError> {
-    let reqs = axis_requests(input, limits)?;
+    let mut reqs = [AxisRequest::default(); AXES];
+    axis_requests(input, limits, &mut reqs)?;
     let a0s = jerk_requests(input, &reqs, limits)?;
     let t_hit = input.t_hit_s;
     let apps = match approaches_mixed(&reqs, &a0s, limits, t_hit) {
