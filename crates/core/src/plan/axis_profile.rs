@@ -71,18 +71,26 @@ fn toward<T: Real>(from: T, to: T, acc: T) -> T {
     if to >= from { acc } else { -acc }
 }
 
-/// The stopping point of `(p, v)` at full deceleration `acc`.
+/// The stopping point of `(p, v)` at full deceleration `acc`. (Multiplied by the reciprocal,
+/// which depends on the limit only, so that the division is off the dependency chain.)
 #[inline]
 pub(crate) fn stop_point<T: Real>(p: T, v: T, acc: T) -> T {
-    p + sq_signed(v) / (lit::<T>(2.0) * acc)
+    stop_point_h(p, v, lit::<T>(0.5) / acc)
+}
+
+/// [`stop_point`] with `half_inv_acc = 1 / (2 acc)` precomputed.
+#[inline]
+fn stop_point_h<T: Real>(p: T, v: T, half_inv_acc: T) -> T {
+    p + sq_signed(v) * half_inv_acc
 }
 
 /// Root of the upper branch: the cruise velocity `vc >= max(v0, v1)` at which the profile
 /// covers `d` in `t` (before the velocity limit), or `None` if even the bang-bang profile
 /// (no cruise) falls short of `d` by more than `tol`.
-fn upper_vc<T: Real>(d: T, v0: T, v1: T, t: T, acc: T, vmax: T, tol: T) -> Option<T> {
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn upper_vc<T: Real>(d: T, v0: T, v1: T, t: T, acc: T, half_inv: T, vmax: T, tol: T) -> Option<T> {
     let half = lit::<T>(0.5);
-    let two = lit::<T>(2.0);
     let b = half * (v0 + v1 + acc * t);
     let c = half * (v0 * v0 + v1 * v1) + acc * d;
     let mut disc = b * b - c;
@@ -101,7 +109,7 @@ fn upper_vc<T: Real>(d: T, v0: T, v1: T, t: T, acc: T, vmax: T, tol: T) -> Optio
         return Some(vc);
     }
     // Beyond the velocity limit: acceptable only within the tolerance (f is monotone).
-    let f_vmax = vmax * t - ((vmax - v0) * (vmax - v0) + (vmax - v1) * (vmax - v1)) / (two * acc);
+    let f_vmax = vmax * t - ((vmax - v0) * (vmax - v0) + (vmax - v1) * (vmax - v1)) * half_inv;
     (d <= f_vmax + tol).then_some(vmax)
 }
 
@@ -117,34 +125,33 @@ pub(crate) fn approach<T: Real>(
     t: T,
     lim: &AxisLimits<T>,
 ) -> Result<Approach<T>, AxisFail> {
-    let two = lit::<T>(2.0);
     let acc = lim.acc_max;
+    // One division per axis: the closed forms multiply by the reciprocals.
+    let inv = T::one() / acc;
+    let half_inv = lit::<T>(0.5) * inv;
     let vmax = lim.vel_max;
     let e = eps::<T>();
     let tol_t = e * (T::one() + t.abs());
     // Independent of `t`, so that feasibility does not change with `t` through rounding.
     let tol_p = tol_pos(lim);
-    let lo = v0.min(v1);
-    let hi = v0.max(v1);
-    let t0 = (hi - lo) / acc;
+    let (lo, hi) = if v0 <= v1 { (v0, v1) } else { (v1, v0) };
+    let t0 = (hi - lo) * inv;
     // (Also refuses a non-finite `t`.)
     if !t.is_finite() || t < t0 - tol_t {
         return Err(AxisFail::TooShort);
     }
-    let dt = (t - t0).max(T::zero());
+    let dt = if t > t0 { t - t0 } else { T::zero() };
     let d = p1 - p0;
-    let w = (hi - lo) * (hi - lo) / (two * acc);
+    let w = (hi - lo) * (hi - lo) * half_inv;
     let f_hi = hi * t - w;
     let f_lo = lo * t + w;
     let vc = if d > f_hi {
-        upper_vc(d, v0, v1, t, acc, vmax, tol_p).ok_or(AxisFail::Unreachable)?
+        upper_vc(d, v0, v1, t, acc, half_inv, vmax, tol_p).ok_or(AxisFail::Unreachable)?
     } else if d < f_lo {
-        -upper_vc(-d, -v0, -v1, t, acc, vmax, tol_p).ok_or(AxisFail::Unreachable)?
+        -upper_vc(-d, -v0, -v1, t, acc, half_inv, vmax, tol_p).ok_or(AxisFail::Unreachable)?
     } else if dt > T::zero() {
         // Between v0 and v1 the end position is linear in vc.
-        ((d - (hi * hi - lo * lo) / (two * acc)) / dt)
-            .max(lo)
-            .min(hi)
+        ((d - (hi * hi - lo * lo) * half_inv) / dt).max(lo).min(hi)
     } else {
         lo
     };
@@ -152,14 +159,14 @@ pub(crate) fn approach<T: Real>(
         return Err(AxisFail::Unreachable);
     }
     // Reversals: the stopping point of the start, the run-up point of the end.
-    if v0 * vc < T::zero() && !lim.contains(stop_point(p0, v0, acc), tol_p) {
+    if v0 * vc < T::zero() && !lim.contains(stop_point_h(p0, v0, half_inv), tol_p) {
         return Err(AxisFail::CannotStop);
     }
-    if vc * v1 < T::zero() && !lim.contains(stop_point(p1, -v1, acc), tol_p) {
+    if vc * v1 < T::zero() && !lim.contains(stop_point_h(p1, -v1, half_inv), tol_p) {
         return Err(AxisFail::RunUp);
     }
-    let t_first = (vc - v0).abs() / acc;
-    let t_last = (v1 - vc).abs() / acc;
+    let t_first = (vc - v0).abs() * inv;
+    let t_last = (v1 - vc).abs() * inv;
     let cruise = t - t_first - t_last;
     if cruise < -tol_t {
         return Err(AxisFail::Unreachable);
@@ -167,7 +174,11 @@ pub(crate) fn approach<T: Real>(
     Ok(Approach {
         vc,
         first: (t_first, toward(v0, vc, acc)),
-        cruise: cruise.max(T::zero()),
+        cruise: if cruise > T::zero() {
+            cruise
+        } else {
+            T::zero()
+        },
         last: (t_last, toward(vc, v1, acc)),
     })
 }
@@ -212,12 +223,13 @@ fn reach_time<T: Real>(d: T, v0: T, v1: T, lim: &AxisLimits<T>) -> T {
 pub(crate) fn rest_to_rest<T: Real>(from: T, to: T, lim: &AxisLimits<T>) -> (T, T, T) {
     let acc = lim.acc_max;
     let vmax = lim.vel_max;
+    let inv = T::one() / acc;
     let d = (to - from).abs();
     let a = toward(from, to, acc);
     if d * acc <= vmax * vmax {
-        ((d / acc).sqrt(), T::zero(), a)
+        ((d * inv).sqrt(), T::zero(), a)
     } else {
-        (vmax / acc, d / vmax - vmax / acc, a)
+        (vmax * inv, d / vmax - vmax * inv, a)
     }
 }
 
