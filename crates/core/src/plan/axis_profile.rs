@@ -59,6 +59,18 @@ pub(crate) fn tol_pos<T: Real>(lim: &AxisLimits<T>) -> T {
     eps::<T>() * (T::one() + lim.min.abs().max(lim.max.abs()))
 }
 
+/// `max(a, b)` for finite values (no NaN handling: plain comparison).
+#[inline]
+pub(crate) fn fmax<T: Real>(a: T, b: T) -> T {
+    if a > b { a } else { b }
+}
+
+/// `min(a, b)` for finite values (no NaN handling: plain comparison).
+#[inline]
+pub(crate) fn fmin<T: Real>(a: T, b: T) -> T {
+    if a < b { a } else { b }
+}
+
 /// `x · |x|`.
 #[inline]
 fn sq_signed<T: Real>(x: T) -> T {
@@ -104,7 +116,8 @@ fn upper_vc<T: Real>(d: T, v0: T, v1: T, t: T, acc: T, half_inv: T, vmax: T, tol
     let sq = disc.sqrt();
     // The smaller root, without cancellation.
     let vc = if b > T::zero() { c / (b + sq) } else { b - sq };
-    let vc = vc.max(v0.max(v1)).min(b.max(v0.max(v1)));
+    let m = fmax(v0, v1);
+    let vc = fmin(fmax(vc, m), fmax(b, m));
     if vc <= vmax {
         return Some(vc);
     }
@@ -151,7 +164,7 @@ pub(crate) fn approach<T: Real>(
         -upper_vc(-d, -v0, -v1, t, acc, half_inv, vmax, tol_p).ok_or(AxisFail::Unreachable)?
     } else if dt > T::zero() {
         // Between v0 and v1 the end position is linear in vc.
-        ((d - (hi * hi - lo * lo) * half_inv) / dt).max(lo).min(hi)
+        fmin(fmax((d - (hi * hi - lo * lo) * half_inv) / dt, lo), hi)
     } else {
         lo
     };

@@ -24,7 +24,7 @@
 //! at which the same request succeeds; if no time can (the strike velocity cannot be
 //! stopped, or needs a run-up, within the travel), [`PlanError::Infeasible`] names why.
 
-use super::axis_profile::{self, AxisFail, eps, stop_point, tol_pos};
+use super::axis_profile::{self, AxisFail, eps, fmax, stop_point, tol_pos};
 use super::error::PlanError;
 use super::limits::{AXES, Axis, AxisLimits, GantryLimits};
 use crate::math::{Real, lit, to_f64};
@@ -553,14 +553,14 @@ pub fn plan_strike_into<T: Real>(
         .zip(limits.axes.iter());
     for ((traj, (r, a)), lim) in per_axis {
         match build_axis(traj, r, a, lim, input.follow_through_s) {
-            Ok(stopped) => t_stopped = t_stopped.max(stopped),
+            Ok(stopped) => t_stopped = fmax(t_stopped, stopped),
             Err(e) => {
                 // Unreachable with STRIKE_PIECES = 24; never leave a half-built plan.
                 *out = StrikeTrajectory::default();
                 return Err(e);
             }
         }
-        duration = duration.max(traj.t_end_s());
+        duration = fmax(duration, traj.t_end_s());
     }
     out.t_hit_s = t_hit;
     out.t_stopped_s = t_stopped;
