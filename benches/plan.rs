@@ -214,6 +214,7 @@ fn time_optimal_per_request(set: &[StrikeInput<f64>]) -> TimeOptimal {
     let mut traj = Trajectory::new(None);
     let (mut tc, mut tr, mut to) = (Vec::new(), Vec::new(), Vec::new());
     let (mut cpp_vs_rs, mut ruckig_vs_ours, mut refused) = (0.0f64, 0.0f64, 0);
+    let mut out = StrikeTrajectory::<f64>::default();
     for r in set {
         let Some(early) = at_earliest(r, &limits) else {
             refused += 1;
@@ -236,7 +237,7 @@ fn time_optimal_per_request(set: &[StrikeInput<f64>]) -> TimeOptimal {
             let _ = black_box(otg.calculate(black_box(&ri), &mut traj));
         }));
         to.push(best_of(|| {
-            let _ = black_box(plan_strike(black_box(&early), &limits));
+            let _ = black_box(plan_strike_into(black_box(&early), &limits, &mut out));
         }));
     }
     TimeOptimal {
@@ -389,8 +390,8 @@ fn bench(c: &mut Criterion) {
     println!(
         "time-optimal variant, same {} requests (no minimum duration; {} refused): \
          C++ ruckig median {:.0} ns, worst {:.0} ns; rsruckig median {:.0} ns, worst {:.0} ns; \
-         plan_strike at its earliest t_hit median {:.0} ns, worst {:.0} ns; \
-         median ratios C++ / plan_strike = {:.1}, rsruckig / plan_strike = {:.1}, \
+         plan_strike_into at its earliest t_hit median {:.0} ns, worst {:.0} ns; \
+         median ratios C++ / plan_strike_into = {:.1}, rsruckig / plan_strike_into = {:.1}, \
          C++ / rsruckig = {:.2}; max |duration C++ - rsruckig| = {:.1e} s, \
          max |duration C++ - plan_strike earliest t_hit| = {:.1e} s",
         ok.len(),
