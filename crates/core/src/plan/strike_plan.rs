@@ -451,11 +451,22 @@ fn build_axis<T: Real>(
     // The braking piece ends at rest up to rounding: make the rest exact.
     s.vel = T::zero();
     let t_stopped = t;
-    let (t_acc, t_cruise, acc) = axis_profile::rest_to_rest(s.pos, r.home, lim);
-    push_phase(traj, &mut s, &mut t, t_acc, acc)?;
-    push_phase(traj, &mut s, &mut t, t_cruise, T::zero())?;
-    push_phase(traj, &mut s, &mut t, t_acc, -acc)?;
+    push_rest_to_rest(traj, &mut s, &mut t, r.home, lim)?;
     Ok(t_stopped)
+}
+
+/// Appends the time-optimal rest-to-rest move from `state` (at rest) to `target`.
+fn push_rest_to_rest<T: Real>(
+    traj: &mut AxisTrajectory<T, STRIKE_PIECES>,
+    state: &mut AxisState<T>,
+    t: &mut T,
+    target: T,
+    lim: &AxisLimits<T>,
+) -> Result<(), PlanError> {
+    let (t_acc, t_cruise, acc) = axis_profile::rest_to_rest(state.pos, target, lim);
+    push_phase(traj, state, t, t_acc, acc)?;
+    push_phase(traj, state, t, t_cruise, T::zero())?;
+    push_phase(traj, state, t, t_acc, -acc)
 }
 
 /// The acceleration-limited approach of every axis at `t_hit` into `apps`, with the
@@ -471,16 +482,20 @@ fn solve<T: Real>(
     let t_hit = input.t_hit_s;
     match approaches(reqs, limits, t_hit, apps) {
         Ok(()) => Ok(()),
-        Err((axis, fail)) => {
-            let reason = fail_msg(fail, axis);
-            Err(match earliest_time(reqs, limits, t_hit) {
-                Some(t) => PlanError::TimeInfeasible {
-                    reason,
-                    earliest_t_hit_s: to_f64(t),
-                },
-                None => PlanError::Infeasible(reason),
-            })
-        }
+        Err((axis, fail)) => Err(refusal(fail, axis, earliest_time(reqs, limits, t_hit))),
+    }
+}
+
+/// The error for an approach that `fail`s on `axis`: `TimeInfeasible` with the earliest
+/// strike time that works, or `Infeasible` when none does.
+fn refusal<T: Real>(fail: AxisFail, axis: usize, earliest: Option<T>) -> PlanError {
+    let reason = fail_msg(fail, axis);
+    match earliest {
+        Some(t) => PlanError::TimeInfeasible {
+            reason,
+            earliest_t_hit_s: to_f64(t),
+        },
+        None => PlanError::Infeasible(reason),
     }
 }
 
@@ -592,9 +607,8 @@ pub fn plan_stop<T: Real>(
     limits: &GantryLimits<T>,
 ) -> Result<StrikeTrajectory<T>, PlanError> {
     limits.validate()?;
-    if limits.axes.iter().any(|a| a.jerk_max.is_some()) {
-        return jerk::plan_stop_jerk(current, home, limits);
-    }
+    // With a jerk limit on any axis the current accelerations matter: all must be finite.
+    let any_jerk = limits.axes.iter().any(|a| a.jerk_max.is_some());
     let mut out = StrikeTrajectory::default();
     let mut t_stopped = T::zero();
     let mut duration = T::zero();
@@ -605,15 +619,8 @@ pub fn plan_stop<T: Real>(
         .zip(limits.axes.iter())
         .enumerate()
     {
-        if !(cur.pos.is_finite() && cur.vel.is_finite()) {
+        if !(cur.pos.is_finite() && cur.vel.is_finite() && (!any_jerk || cur.acc.is_finite())) {
             return Err(PlanError::InvalidInput("current axis state is not finite"));
-        }
-        let stop = axis_profile::stop_point(cur.pos, cur.vel, lim.acc_max);
-        let tol = axis_profile::tol_pos(lim);
-        if stop < lim.min - tol || stop > lim.max + tol {
-            return Err(PlanError::Infeasible(
-                "an axis cannot stop within its travel",
-            ));
         }
         let mut s = AxisState {
             pos: cur.pos,
@@ -621,21 +628,22 @@ pub fn plan_stop<T: Real>(
             acc: T::zero(),
         };
         let mut t = T::zero();
-        if cur.vel != T::zero() {
-            let brake = -cur.vel.signum() * lim.acc_max;
-            push_phase(traj, &mut s, &mut t, cur.vel.abs() / lim.acc_max, brake)?;
+        match lim.jerk_max {
+            None => push_brake(traj, &mut s, &mut t, lim)?,
+            Some(j) => jerk::push_brake_jerk(traj, &mut s, &mut t, cur.acc, lim, j)?,
         }
         s.vel = T::zero();
+        s.acc = T::zero();
         s.pos = s.pos.max(lim.min).min(lim.max);
         t_stopped = t_stopped.max(t);
         if let Some(target) = home.as_ref().and_then(|h| h.get(i)) {
             if !target.is_finite() || *target < lim.min || *target > lim.max {
                 return Err(PlanError::Infeasible("home is outside the travel"));
             }
-            let (t_acc, t_cruise, acc) = axis_profile::rest_to_rest(s.pos, *target, lim);
-            push_phase(traj, &mut s, &mut t, t_acc, acc)?;
-            push_phase(traj, &mut s, &mut t, t_cruise, T::zero())?;
-            push_phase(traj, &mut s, &mut t, t_acc, -acc)?;
+            match lim.jerk_max {
+                None => push_rest_to_rest(traj, &mut s, &mut t, *target, lim)?,
+                Some(j) => jerk::push_home(traj, &mut s, &mut t, *target, lim, j)?,
+            }
         }
         if traj.is_empty() {
             // Already at rest (and home): one zero-length piece holds the position.
@@ -646,6 +654,28 @@ pub fn plan_stop<T: Real>(
     out.t_stopped_s = t_stopped;
     out.duration_s = duration;
     Ok(out)
+}
+
+/// Brakes `state` (position, velocity) at full deceleration to rest; refused when the
+/// stopping point leaves the travel.
+fn push_brake<T: Real>(
+    traj: &mut AxisTrajectory<T, STRIKE_PIECES>,
+    state: &mut AxisState<T>,
+    t: &mut T,
+    lim: &AxisLimits<T>,
+) -> Result<(), PlanError> {
+    let stop = axis_profile::stop_point(state.pos, state.vel, lim.acc_max);
+    let tol = axis_profile::tol_pos(lim);
+    if stop < lim.min - tol || stop > lim.max + tol {
+        return Err(PlanError::Infeasible(
+            "an axis cannot stop within its travel",
+        ));
+    }
+    if state.vel != T::zero() {
+        let brake = -state.vel.signum() * lim.acc_max;
+        push_phase(traj, state, t, state.vel.abs() / lim.acc_max, brake)?;
+    }
+    Ok(())
 }
 
 /// A zero-length piece at rest at `pos`.

@@ -234,7 +234,7 @@ fn push_change<T: Real>(
 }
 
 /// The jerk-limited rest-to-rest move from `state` (at rest) to `home`.
-fn push_home<T: Real>(
+pub(super) fn push_home<T: Real>(
     traj: &mut AxisTrajectory<T, STRIKE_PIECES>,
     state: &mut AxisState<T>,
     t: &mut T,
@@ -300,14 +300,11 @@ pub(super) fn plan_strike_jerk_into<T: Real>(
     let apps = match approaches_mixed(&reqs, &a0s, limits, t_hit) {
         Ok(a) => a,
         Err((axis, fail)) => {
-            let reason = fail_msg(fail, axis);
-            return Err(match earliest_time_jerk(&reqs, &a0s, limits, t_hit) {
-                Some(t) => PlanError::TimeInfeasible {
-                    reason,
-                    earliest_t_hit_s: to_f64(t),
-                },
-                None => PlanError::Infeasible(reason),
-            });
+            return Err(refusal(
+                fail,
+                axis,
+                earliest_time_jerk(&reqs, &a0s, limits, t_hit),
+            ));
         }
     };
     let mut t_stopped = T::zero();
@@ -341,98 +338,39 @@ pub(super) fn plan_strike_jerk_into<T: Real>(
     Ok(())
 }
 
-/// [`plan_stop`] when at least one axis has a jerk limit: jerk-limited axes brake from
-/// `(v0, a0)` with the time-optimal jerk-limited change to rest and return home
-/// rest-to-rest (≤ 7 phases); the others as without jerk.
-pub(super) fn plan_stop_jerk<T: Real>(
-    current: &[AxisState<T>; AXES],
-    home: Option<[T; AXES]>,
-    limits: &GantryLimits<T>,
-) -> Result<StrikeTrajectory<T>, PlanError> {
-    let mut out = StrikeTrajectory::default();
-    let mut t_stopped = T::zero();
-    let mut duration = T::zero();
+/// The e-stop brake of a jerk-limited axis ([`plan_stop`]): the time-optimal jerk-limited
+/// change from `(state.vel, acc0)` to rest; refused when `|acc0| > acc_max`, or when the
+/// brake passes `vel_max` or leaves the travel.
+pub(super) fn push_brake_jerk<T: Real>(
+    traj: &mut AxisTrajectory<T, STRIKE_PIECES>,
+    state: &mut AxisState<T>,
+    t: &mut T,
+    acc0: T,
+    lim: &AxisLimits<T>,
+    jerk: T,
+) -> Result<(), PlanError> {
     let e = eps::<T>();
-    for (i, ((traj, cur), lim)) in out
-        .axes
-        .iter_mut()
-        .zip(current.iter())
-        .zip(limits.axes.iter())
-        .enumerate()
-    {
-        if !(cur.pos.is_finite() && cur.vel.is_finite() && cur.acc.is_finite()) {
-            return Err(PlanError::InvalidInput("current axis state is not finite"));
-        }
-        let tol = axis_profile::tol_pos(lim);
-        let mut s = AxisState {
-            pos: cur.pos,
-            vel: cur.vel,
-            acc: T::zero(),
-        };
-        let mut t = T::zero();
-        match lim.jerk_max {
-            None => {
-                let stop = axis_profile::stop_point(cur.pos, cur.vel, lim.acc_max);
-                if stop < lim.min - tol || stop > lim.max + tol {
-                    return Err(PlanError::Infeasible(
-                        "an axis cannot stop within its travel",
-                    ));
-                }
-                if cur.vel != T::zero() {
-                    let brake = -cur.vel.signum() * lim.acc_max;
-                    push_phase(traj, &mut s, &mut t, cur.vel.abs() / lim.acc_max, brake)?;
-                }
-            }
-            Some(j) => {
-                let acc = lim.acc_max;
-                if cur.acc.abs() > acc + e * (T::one() + acc) {
-                    return Err(PlanError::InvalidInput(
-                        "current acceleration exceeds acc_max",
-                    ));
-                }
-                let a0 = cur.acc.max(-acc).min(acc);
-                let vs = jp::settle_velocity(cur.vel, a0, j);
-                if vs.abs() > lim.vel_max + e * (T::one() + lim.vel_max) {
-                    return Err(PlanError::Infeasible(
-                        "an axis cannot stop within its velocity limit",
-                    ));
-                }
-                let brake = jp::change(cur.vel, a0, T::zero(), acc, j);
-                if !jp::change_in_travel(&brake, cur.pos, cur.vel, a0, lim) {
-                    return Err(PlanError::Infeasible(
-                        "an axis cannot stop within its travel",
-                    ));
-                }
-                s.acc = a0;
-                push_change(traj, &mut s, &mut t, &brake)?;
-            }
-        }
-        s.vel = T::zero();
-        s.acc = T::zero();
-        s.pos = s.pos.max(lim.min).min(lim.max);
-        t_stopped = t_stopped.max(t);
-        if let Some(target) = home.as_ref().and_then(|h| h.get(i)) {
-            if !target.is_finite() || *target < lim.min || *target > lim.max {
-                return Err(PlanError::Infeasible("home is outside the travel"));
-            }
-            match lim.jerk_max {
-                None => {
-                    let (t_acc, t_cruise, acc) = axis_profile::rest_to_rest(s.pos, *target, lim);
-                    push_phase(traj, &mut s, &mut t, t_acc, acc)?;
-                    push_phase(traj, &mut s, &mut t, t_cruise, T::zero())?;
-                    push_phase(traj, &mut s, &mut t, t_acc, -acc)?;
-                }
-                Some(j) => push_home(traj, &mut s, &mut t, *target, lim, j)?,
-            }
-        }
-        if traj.is_empty() {
-            push_hold(traj, s.pos)?;
-        }
-        duration = duration.max(traj.t_end_s());
+    let acc = lim.acc_max;
+    if acc0.abs() > acc + e * (T::one() + acc) {
+        return Err(PlanError::InvalidInput(
+            "current acceleration exceeds acc_max",
+        ));
     }
-    out.t_stopped_s = t_stopped;
-    out.duration_s = duration;
-    Ok(out)
+    let a0 = acc0.max(-acc).min(acc);
+    let vs = jp::settle_velocity(state.vel, a0, jerk);
+    if vs.abs() > lim.vel_max + e * (T::one() + lim.vel_max) {
+        return Err(PlanError::Infeasible(
+            "an axis cannot stop within its velocity limit",
+        ));
+    }
+    let brake = jp::change(state.vel, a0, T::zero(), acc, jerk);
+    if !jp::change_in_travel(&brake, state.pos, state.vel, a0, lim) {
+        return Err(PlanError::Infeasible(
+            "an axis cannot stop within its travel",
+        ));
+    }
+    state.acc = a0;
+    push_change(traj, state, t, &brake)
 }
 
 #[cfg(test)]
