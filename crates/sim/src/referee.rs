@@ -149,8 +149,10 @@ pub struct StrokeRecord {
     pub strike: Option<Strike>,
     /// The return's first table contact on the opponent's half (legal returns).
     pub landing: Option<Landing>,
-    /// Height of the ball's lowest point above the net's top where it crossed y = 0 after
-    /// the hit, m (negative: it went through the net's height, beside the net).
+    /// Smallest gap between the ball and the net after the hit, m: the distance from its
+    /// centre to the net's box less its radius, over the return's path up to the verdict
+    /// (the truth ball's rounded contact test: ≈ 0 when it touched the net, which ends it;
+    /// `None` without a hit).
     pub net_clearance_m: Option<f64>,
     /// Smallest gap between the ball and the paddle before the hit, m (`None` when the
     /// paddle hit it or the ball never came to the robot's half).
@@ -273,21 +275,19 @@ impl Referee {
             paddle_shape,
         } = *step;
         let ball_radius_m = self.ball_radius_m;
-        let net_height_m = self.table.net_height_m;
-        // The net plane, after the hit (trace points later than the strike).
-        if let (Phase::Returned, Some(st)) = (o.phase, o.strike)
-            && !o.crossed_net_plane
-        {
+        // After the hit (trace segments ending later than the strike): the net plane, and
+        // the gap to the net (exact segment-to-box distance).
+        if let (Phase::Returned, Some(st)) = (o.phase, o.strike) {
             for w in trace.windows(2) {
                 let (a, b) = (&w[0], &w[1]);
-                if b.0 <= st.t_s || !(a.1.y < 0.0 && b.1.y >= 0.0) {
+                if b.0 <= st.t_s {
                     continue;
                 }
-                let f = (0.0 - a.1.y) / (b.1.y - a.1.y);
-                let z = a.1.z + (b.1.z - a.1.z) * f;
-                o.crossed_net_plane = true;
-                o.net_clearance_m = Some(z - ball_radius_m - net_height_m);
-                break;
+                if a.1.y < 0.0 && b.1.y >= 0.0 {
+                    o.crossed_net_plane = true;
+                }
+                let gap = self.table.net_segment_distance_sq(&a.1, &b.1).sqrt() - ball_radius_m;
+                o.net_clearance_m = Some(o.net_clearance_m.map_or(gap, |c| c.min(gap)));
             }
         }
         for ev in events {
@@ -447,6 +447,16 @@ mod tests {
     /// Judges a crafted stroke: an incoming bounce at (0, −0.6), a paddle hit at
     /// (0, −1.2, 0.25) giving `out_vel`/`out_spin`, then the real flight of that return.
     fn judge(out_vel: [f64; 3], out_spin: [f64; 3], bounce_first: bool) -> StrokeRecord {
+        judge_from([0.0, -1.2, 0.25], out_vel, out_spin, bounce_first)
+    }
+
+    /// As [`judge`], with the hit at `hit`.
+    fn judge_from(
+        hit: [f64; 3],
+        out_vel: [f64; 3],
+        out_spin: [f64; 3],
+        bounce_first: bool,
+    ) -> StrokeRecord {
         let cfg = BallConfig::default();
         let phys = TruthPhysics::nominal(&cfg, &PaddleConfig::default());
         let mut r = referee();
@@ -467,7 +477,7 @@ mod tests {
                 kind: BallEventKind::Table { after: incoming },
             });
         }
-        let hit_pos = Vec3::new(0.0, -1.2, 0.25);
+        let hit_pos = Vec3::from(hit);
         let before = BallState::new(hit_pos, Vec3::new(0.0, -3.0, 1.0), Vec3::zeros());
         let after = BallState::new(hit_pos, Vec3::from(out_vel), Vec3::from(out_spin));
         events.push(BallEvent {
@@ -520,6 +530,45 @@ mod tests {
     fn into_the_net() {
         let rec = judge([0.0, 8.0, 0.0], [0.0; 3], true);
         assert_eq!(rec.verdict, Verdict::Miss(MissReason::Net), "{rec:?}");
+        // It touched the net: no gap, to parry's f32 precision.
+        assert!(
+            rec.net_clearance_m.expect("a return").abs() < 2e-5,
+            "{rec:?}"
+        );
+    }
+
+    #[test]
+    fn a_return_skimming_the_net_edge_by_1_mm_is_legal_and_1_mm_under_is_not() {
+        // A smash dropping over the far top edge of the net at ≈ 45°: the box grown by r
+        // would have stopped both.
+        let cfg = BallConfig::default();
+        let phys = TruthPhysics::nominal(&cfg, &PaddleConfig::default());
+        let r = phys.ball.radius_m;
+        let hit = BallState::new(
+            Vec3::new(0.1, -1.2, 0.69),
+            Vec3::new(0.0, 6.0, -1.6),
+            Vec3::zeros(),
+        );
+        // Mirror (the helper flies toward −y), place, mirror back.
+        let mirror = |s: &BallState<f64>| {
+            let m = |v: &Vec3<f64>| Vec3::new(-v.x, -v.y, v.z);
+            BallState::new(m(&s.pos), m(&s.vel), m(&s.spin))
+        };
+        for (gap, verdict) in [
+            (r + 0.001, Verdict::Legal),
+            (r - 0.001, Verdict::Miss(MissReason::Net)),
+        ] {
+            let s = mirror(&crate::truth_ball::skim::at_gap(mirror(&hit), &phys, gap));
+            let p = s.pos;
+            let rec = judge_from([p.x, p.y, p.z], [s.vel.x, s.vel.y, s.vel.z], [0.0; 3], true);
+            assert_eq!(rec.verdict, verdict, "gap {gap}: {rec:?}");
+            // 1 mm over; 0 under (the ball stops at the touch).
+            let c = rec.net_clearance_m.expect("a return");
+            assert!(
+                (c - (gap - r).max(0.0)).abs() < 2e-5,
+                "gap {gap}: clearance {c}"
+            );
+        }
     }
 
     #[test]

@@ -12,14 +12,17 @@
 //! - **sub-stepping** (`BallConfig::substeps`, 0.25 ms by default) with the table touch
 //!   found by regula falsi on the integrator itself (not a Hermite interpolant);
 //! - **the paddle** (parry time of impact against the rapier pose, the rubber model of
-//!   [`crate::paddle`]), the **net** as a box (a touch kills the ball), table **edges**
-//!   and sides, the **floor** and the arena bounds — all terminal except bounces and hits.
+//!   [`crate::paddle`]), the **net** as a box that the ball touches when its centre comes
+//!   within r of it (parry's point-to-cuboid distance along each sub-step: the rounded
+//!   Minkowski sum, a touch kills the ball), table **edges** and sides, the
+//!   **floor** and the arena bounds — all terminal except bounces and hits.
 //!
 //! After a table bounce the ball stays in contact for the dwell time (sliding at its new
 //! tangential velocity, centre at z = r) before it takes off, as MuJoCo's soft contact
 //! does (`physics.md`: 2.98 ms).
 
-use rapier3d::parry::shape::Cylinder;
+use rapier3d::parry::query::PointQuery;
+use rapier3d::parry::shape::{Cuboid, Cylinder};
 
 use pingpong_core::ball::{
     BallModel, BallParams, BallState, BounceParams, Table, rk4_step, table_bounce,
@@ -27,7 +30,7 @@ use pingpong_core::ball::{
 use pingpong_core::math::Vec3;
 
 use crate::config::{BallConfig, PaddleConfig, Randomisation, RubberParams};
-use crate::paddle::{Contact, PaddleMotion, find_contact, rubber_impact};
+use crate::paddle::{Contact, PaddleMotion, find_contact, rubber_impact, to_glam};
 use crate::rng::Rng;
 
 /// The physical parameters of one trial (nominal or drawn).
@@ -180,6 +183,9 @@ pub struct PaddleInStep<'a> {
 const MAX_EVENTS_PER_SUBSTEP: usize = 4;
 /// Iterations of the touch-time search.
 const TOUCH_ITERATIONS: usize = 30;
+/// Iterations of the net-touch searches (golden section, then bisection): 2⁻⁴⁰ of a
+/// sub-step's chord.
+const NET_ITERATIONS: usize = 40;
 /// Thickness of the table top below z = 0, m (edges and sides).
 const TABLE_THICKNESS_M: f64 = 0.04;
 
@@ -317,6 +323,22 @@ impl TruthBall {
                 _ => None,
             };
             let t_hit = hit.map(|(c, _)| c.t_s + t_step_s - self.t_s);
+            if let Some(tau) = self.net_touch(&s0, &s1, h)
+                && table.is_none_or(|t| tau <= t)
+                && t_hit.is_none_or(|t| tau <= t)
+            {
+                let at = rk4_step(&s0, tau, &p.ball);
+                self.t_s += tau;
+                self.state = at;
+                self.alive = false;
+                events.push(BallEvent {
+                    t_s: self.t_s,
+                    state: at,
+                    kind: BallEventKind::Net,
+                });
+                trace.push((self.t_s, self.state.pos));
+                return;
+            }
             match (table, t_hit) {
                 (Some(tau), th) if th.is_none_or(|th| tau <= th) => {
                     let mut before = rk4_step(&s0, tau, &p.ball);
@@ -421,21 +443,87 @@ impl TruthBall {
         p.table.over_top(at.pos.x, at.pos.y).then_some(tau)
     }
 
-    /// The terminal event of a free segment `s0 → s1`, if any.
+    /// Time after `s0` at which the ball first touches the net within the step `s0 → s1`
+    /// of length `h` (`Some(0)` when it touches it already), along the chord (it departs
+    /// from the path of a 0.25 ms sub-step by ≈ g h²/8 < 0.1 µm).
+    ///
+    /// The gap `g(τ)` = parry's distance from the centre to the net's cuboid − r is convex
+    /// and 1-Lipschitz in the distance moved: no touch when `g(0) + g(1) > |chord|`;
+    /// otherwise a golden-section search for the smallest gap, and a bisection for its
+    /// first zero ([`NET_ITERATIONS`] each). parry's shape cast of a ball against a
+    /// cuboid was not used: it misses touches on the rounded edges (a ball moving along
+    /// the top edge's direction, or starting within reach).
+    fn net_touch(&self, s0: &BallState<f64>, s1: &BallState<f64>, h: f64) -> Option<f64> {
+        let tb = &self.physics.table;
+        let r = self.physics.ball.radius_m;
+        let half_h = 0.5 * tb.net_height_m;
+        let net = Cuboid::new(to_glam(&Vec3::new(
+            tb.net_half_span_m,
+            tb.net_half_thickness_m,
+            half_h,
+        )));
+        // Relative to the box's centre (f32 queries).
+        let a = s0.pos - Vec3::new(0.0, 0.0, half_h);
+        let d = s1.pos - s0.pos;
+        let gap =
+            |tau: f64| f64::from(net.distance_to_local_point(to_glam(&(a + d * tau)), true)) - r;
+        let (g0, g1) = (gap(0.0), gap(1.0));
+        if g0 <= 0.0 {
+            return Some(0.0);
+        }
+        if g0 + g1 > d.norm() {
+            return None;
+        }
+        // The first τ with a gap ≤ 0 (1 if it is the end).
+        let mut hit = (g1 <= 0.0).then_some(1.0);
+        if hit.is_none() {
+            let phi = 0.5 * (5f64.sqrt() - 1.0);
+            let (mut lo, mut hi) = (0.0, 1.0);
+            let mut x1 = hi - phi * (hi - lo);
+            let mut x2 = lo + phi * (hi - lo);
+            let (mut f1, mut f2) = (gap(x1), gap(x2));
+            for _ in 0..NET_ITERATIONS {
+                if f1 <= 0.0 {
+                    hit = Some(x1);
+                    break;
+                }
+                if f2 <= 0.0 {
+                    hit = Some(x2);
+                    break;
+                }
+                if f1 < f2 {
+                    hi = x2;
+                    (x2, f2) = (x1, f1);
+                    x1 = hi - phi * (hi - lo);
+                    f1 = gap(x1);
+                } else {
+                    lo = x1;
+                    (x1, f1) = (x2, f2);
+                    x2 = lo + phi * (hi - lo);
+                    f2 = gap(x2);
+                }
+            }
+        }
+        let mut hi = hit?;
+        let mut lo = 0.0;
+        for _ in 0..NET_ITERATIONS {
+            let mid = 0.5 * (lo + hi);
+            if gap(mid) <= 0.0 {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        Some(hi * h)
+    }
+
+    /// The terminal event of a free segment `s0 → s1`, if any (the net is
+    /// [`Self::net_touch`]'s).
     fn terminal(&self, s0: &BallState<f64>, s1: &BallState<f64>) -> Option<BallEventKind> {
         let p = &self.physics;
         let tb = &p.table;
         let r = p.ball.radius_m;
         let c = s1.pos;
-        // The net: a box x ∈ ±span, y ∈ ±thickness, z ∈ [0, height]; touched when the
-        // centre comes within r of it (the sub-step moves ≤ 4 mm, the box is 50 mm deep
-        // once grown by r: no tunnelling).
-        let dx = (c.x.abs() - tb.net_half_span_m).max(0.0);
-        let dy = (c.y.abs() - tb.net_half_thickness_m).max(0.0);
-        let dz = (c.z - tb.net_height_m).max(0.0).max(-c.z);
-        if dx * dx + dy * dy + dz * dz <= r * r {
-            return Some(BallEventKind::Net);
-        }
         // Edges and sides: entering the table's slab other than through the top.
         let in_slab = |q: &Vec3<f64>| {
             q.z < r
@@ -457,8 +545,49 @@ impl TruthBall {
     }
 }
 
+/// Test helpers: balls that pass the net at a set gap.
+#[cfg(test)]
+pub(crate) mod skim {
+    use super::*;
+
+    /// The smallest distance from the centre to the net box along the free flight from `s`
+    /// (10 µs RK4 steps, no obstacles), m.
+    pub(crate) fn closest_to_net(s: &BallState<f64>, phys: &TruthPhysics) -> f64 {
+        let mut x = *s;
+        let mut best = f64::INFINITY;
+        while x.pos.y > -0.3 {
+            best = best.min(phys.table.net_distance_sq(&x.pos).sqrt());
+            x = rk4_step(&x, 1e-5, &phys.ball);
+        }
+        best
+    }
+
+    /// `s` moved up or down so that its free flight passes at `gap` from the net box
+    /// (bisection on the start height, −0.1 to +0.3 m).
+    pub(crate) fn at_gap(mut s: BallState<f64>, phys: &TruthPhysics, gap: f64) -> BallState<f64> {
+        let (mut lo, mut hi) = (s.pos.z - 0.1, s.pos.z + 0.3);
+        let mut f = |z: f64| {
+            s.pos.z = z;
+            closest_to_net(&s, phys) - gap
+        };
+        assert!(f(lo) < 0.0 && f(hi) > 0.0, "no bracket");
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if f(mid) < 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        s.pos.z = 0.5 * (lo + hi);
+        assert!((closest_to_net(&s, phys) - gap).abs() < 1e-8);
+        s
+    }
+}
+
 #[cfg(test)]
 mod tests {
+    use super::skim::at_gap;
     use super::*;
 
     fn ball_at(p: [f64; 3], v: [f64; 3]) -> TruthBall {
@@ -502,6 +631,43 @@ mod tests {
             "{ev:?}"
         );
         assert!(!b.alive());
+    }
+
+    #[test]
+    fn net_skimmers_clear_by_1_mm_and_hit_at_1_mm_under() {
+        let c = BallConfig::default();
+        let phys = TruthPhysics::nominal(&c, &PaddleConfig::default());
+        let r = phys.ball.radius_m;
+        let st = |p: [f64; 3], v: [f64; 3]| BallState::new(p.into(), v.into(), Vec3::zeros());
+        // Where the box grown by r and the rounded shape differ: over the far top edge
+        // (dropping at 45°), over the near top edge (rising), over the top corner beside
+        // the end of the net (14 mm out along x).
+        let cases = [
+            (st([0.2, 0.6, 0.45], [0.0, -5.0, -1.8]), "far top edge"),
+            (st([-0.3, 0.3, 0.04], [0.0, -5.0, 2.5]), "near top edge"),
+            (
+                st([0.915 + 0.014, 0.6, 0.1], [0.0, -6.0, 0.98]),
+                "top corner",
+            ),
+        ];
+        for (s, name) in cases {
+            for (gap, hits) in [(r + 0.001, false), (r - 0.001, true)] {
+                let start = at_gap(s, &phys, gap);
+                let mut b = TruthBall::new(start, 0.0, &phys, &c);
+                let ev = run(&mut b, 400);
+                let net = ev.iter().find(|e| e.kind == BallEventKind::Net);
+                assert_eq!(net.is_some(), hits, "{name}, gap {gap}: {ev:?}");
+                if let Some(e) = net {
+                    // The touch: the centre at r from the box, to parry's f32 precision.
+                    let d = phys.table.net_distance_sq(&e.state.pos).sqrt();
+                    assert!((d - r).abs() < 2e-5, "{name}: touch at {d}");
+                    assert_eq!(b.state().pos, e.state.pos);
+                } else {
+                    // Past the net (flying on, or bounced, or down on the floor).
+                    assert!(b.state().pos.y < -0.3, "{name}: {:?} {ev:?}", b.state());
+                }
+            }
+        }
     }
 
     #[test]

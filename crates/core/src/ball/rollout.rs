@@ -18,6 +18,10 @@ use crate::math::{Real, Vec3, lit};
 /// Iteration cap of the touch-time search inside one step.
 pub const TOUCH_ITERATIONS: u32 = 8;
 
+/// Chords per step of the net test (near the net only). The chord of a 20 ms step departs
+/// from the path by ≈ g h²/8 = 0.5 mm; each of 4 chords of the Hermite curve by ≈ 0.03 mm.
+pub const NET_CHORDS: u32 = 4;
+
 /// Step size and step cap of a rollout.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RolloutOptions<T: Real> {
@@ -193,7 +197,7 @@ impl<T: Real> Rollout<T> {
         }
         let s0 = self.state;
         let s1 = rk4_step(&s0, h, &m.ball);
-        if self.hits_net(&s0, &s1) {
+        if self.hits_net(&s0, &s1, h) {
             self.state = s1;
             return Some(Event::Net);
         }
@@ -234,20 +238,35 @@ impl<T: Real> Rollout<T> {
         self.state.pos.z = self.model.ball.radius_m;
     }
 
-    /// `true` when the segment `a → b` runs into the net.
-    fn hits_net(&self, a: &BallState<T>, b: &BallState<T>) -> bool {
+    /// `true` when the ball comes within its radius of the net's box during the step
+    /// `a → b` of length `h`: the exact rounded test (distance from the centre to the box
+    /// ≤ r, [`net_segment_distance_sq`](super::params::Table::net_segment_distance_sq)) along [`NET_CHORDS`] chords of the cubic
+    /// Hermite interpolant of the centre over the step.
+    fn hits_net(&self, a: &BallState<T>, b: &BallState<T>, h: T) -> bool {
         let tb = &self.model.table;
         let r = self.model.ball.radius_m;
-        // Net: the centre passes the net's plane (y = 0, thickened by the net and the ball)
-        // below the net's top plus a radius, within its span.
-        let reach = tb.net_half_thickness_m + r;
-        let ya = a.pos.y;
-        let yb = b.pos.y;
-        let crosses_plane = (ya > reach) != (yb > reach) || (ya < -reach) != (yb < -reach);
-        let inside_slab = yb.abs() <= reach;
-        if crosses_plane || inside_slab {
-            let p = interpolate_at_y(&a.pos, &b.pos, T::zero());
-            return p.z < tb.net_height_m + r && p.z > -r && p.x.abs() <= tb.net_half_span_m + r;
+        // The Hermite curve stays within |Δp| + h (|v_a| + |v_b|) 4/27 of its start, per
+        // axis: a step whose both ends are farther from the box than that cannot touch it.
+        let reach = |pa: T, pb: T, va: T, vb: T| {
+            (pb - pa).abs() + h * (va.abs() + vb.abs()) / lit::<T>(6.0) + r
+        };
+        let ry = reach(a.pos.y, b.pos.y, a.vel.y, b.vel.y) + tb.net_half_thickness_m;
+        if (a.pos.y > ry && b.pos.y > ry) || (a.pos.y < -ry && b.pos.y < -ry) {
+            return false;
+        }
+        let rz = reach(a.pos.z, b.pos.z, a.vel.z, b.vel.z) + tb.net_height_m;
+        if a.pos.z > rz && b.pos.z > rz {
+            return false;
+        }
+        let r2 = r * r;
+        let mut prev = a.pos;
+        for k in 1..=NET_CHORDS {
+            let tau = lit::<T>(f64::from(k) / f64::from(NET_CHORDS));
+            let p = hermite_pos(a, b, h, tau);
+            if tb.net_segment_distance_sq(&prev, &p) <= r2 {
+                return true;
+            }
+            prev = p;
         }
         false
     }
@@ -351,15 +370,18 @@ fn touch_fraction<T: Real>(a: &BallState<T>, b: &BallState<T>, h: T, z_touch: T)
     tau
 }
 
-/// The point of the segment `a → b` at `y`, by linear interpolation (the segment's end
-/// when it does not reach `y`).
-fn interpolate_at_y<T: Real>(a: &Vec3<T>, b: &Vec3<T>, y: T) -> Vec3<T> {
-    let dy = b.y - a.y;
-    if dy.abs() <= T::default_epsilon() {
-        return *b;
-    }
-    let s = ((y - a.y) / dy).clamp(T::zero(), T::one());
-    a + (b - a) * s
+/// The centre at fraction τ of the step `a → b` of length `h`, from the cubic Hermite
+/// interpolant of the end positions and velocities.
+fn hermite_pos<T: Real>(a: &BallState<T>, b: &BallState<T>, h: T, tau: T) -> Vec3<T> {
+    let two = lit::<T>(2.0);
+    let three = lit::<T>(3.0);
+    let t2 = tau * tau;
+    let t3 = t2 * tau;
+    let h00 = two * t3 - three * t2 + T::one();
+    let h10 = t3 - two * t2 + tau;
+    let h01 = three * t2 - two * t3;
+    let h11 = t3 - t2;
+    a.pos * h00 + a.vel * (h10 * h) + b.pos * h01 + b.vel * (h11 * h)
 }
 
 #[cfg(test)]
@@ -419,6 +441,116 @@ mod tests {
         let (n, last, _) = last_event(start::<f64>([0.0, 1.0, 0.45], [0.0, -5.0, 0.0], [0.0; 3]));
         assert!(n >= 1);
         assert_ne!(last, Some(Event::Net));
+    }
+
+    /// The smallest distance from the centre to the net box along the free flight from `s`
+    /// (no obstacles; 10 µs RK4 steps in f64), m.
+    fn closest_to_net(s: &BallState<f64>, model: &BallModel<f64>) -> f64 {
+        let mut x = *s;
+        let mut best = f64::INFINITY;
+        for _ in 0..60_000 {
+            best = best.min(model.table.net_distance_sq(&x.pos).sqrt());
+            if x.pos.y < -0.3 {
+                break;
+            }
+            x = rk4_step(&x, 1e-5, &model.ball);
+        }
+        best
+    }
+
+    /// `s` moved up or down so that its free flight passes at `gap` from the net box
+    /// (bisection on the start height, −0.1 to +0.3 m).
+    fn at_gap(mut s: BallState<f64>, model: &BallModel<f64>, gap: f64) -> BallState<f64> {
+        let (mut lo, mut hi) = (s.pos.z - 0.1, s.pos.z + 0.3);
+        let mut f = |z: f64| {
+            s.pos.z = z;
+            closest_to_net(&s, model) - gap
+        };
+        assert!(f(lo) < 0.0 && f(hi) > 0.0, "no bracket");
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if f(mid) < 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        s.pos.z = 0.5 * (lo + hi);
+        assert!((closest_to_net(&s, model) - gap).abs() < 1e-8);
+        s
+    }
+
+    fn ends_at_net<T: Real>(s: &BallState<f64>) -> bool {
+        let c = |v: &Vec3<f64>| Vec3::new(lit::<T>(v.x), lit(v.y), lit(v.z));
+        let st = BallState::new(c(&s.pos), c(&s.vel), c(&s.spin));
+        let model = BallModel::<T>::default();
+        let r = Rollout::new(st, T::zero(), &model, RolloutOptions::default()).expect("valid");
+        r.last().and_then(|x| x.event) == Some(Event::Net)
+    }
+
+    /// Net skimmers, 1 mm over and 1 mm under (ball surface to the net), in the regions where
+    /// the box grown by r and the true rounded shape differ: `(start, where)` with the
+    /// point of the path that lies inside the grown box (`where`: the y at which the centre
+    /// is within r of both planes of the skimmed edge).
+    fn skimmers() -> [(BallState<f64>, f64, &'static str); 3] {
+        let s = |p: [f64; 3], v: [f64; 3]| BallState::new(p.into(), v.into(), Vec3::zeros());
+        [
+            // Dropping over the far top edge (y = −5 mm): steep descent, 45° at the net.
+            (
+                s([0.2, 0.6, 0.45], [0.0, -5.0, -1.8]),
+                -0.015,
+                "far top edge",
+            ),
+            // Rising over the near top edge (y = +5 mm), e.g. a low return's way up.
+            (
+                s([-0.3, 0.3, 0.04], [0.0, -5.0, 2.5]),
+                0.015,
+                "near top edge",
+            ),
+            // Beside the end of the net, over its top corner (14 mm out along x).
+            (
+                s([0.915 + 0.014, 0.6, 0.1], [0.0, -6.0, 0.98]),
+                0.0,
+                "top corner",
+            ),
+        ]
+    }
+
+    #[test]
+    fn net_skimmers_clear_by_1_mm_and_hit_at_1_mm_under() {
+        let model = BallModel::<f64>::default();
+        let r = model.ball.radius_m;
+        let tb = model.table;
+        for (s, y_in, name) in skimmers() {
+            for (gap, hits) in [(r + 0.001, false), (r - 0.001, true)] {
+                let start = at_gap(s, &model, gap);
+                // The box grown by r holds part of the path (the old test stopped it).
+                let mut x = start;
+                while x.pos.y > y_in {
+                    x = rk4_step(&x, 1e-5, &model.ball);
+                }
+                let p = x.pos;
+                assert!(
+                    p.z < tb.net_height_m + r
+                        && p.y.abs() < tb.net_half_thickness_m + r
+                        && p.x.abs() < tb.net_half_span_m + r,
+                    "{name}: {p:?} not in the grown box"
+                );
+                assert_eq!(ends_at_net::<f64>(&start), hits, "{name}, gap {gap} (f64)");
+                assert_eq!(ends_at_net::<f32>(&start), hits, "{name}, gap {gap} (f32)");
+            }
+        }
+    }
+
+    #[test]
+    fn long_steps_do_not_tunnel_through_the_net() {
+        // 20 ms steps (the strike candidates' rollout) at 20 m/s: 0.4 m per step, the net
+        // box is 10 mm thick.
+        let model = BallModel::<f64>::default();
+        let s = start::<f64>([0.0, 0.3, 0.1], [0.0, -20.0, 0.3], [0.0; 3]);
+        let opts = RolloutOptions::default().with_dt_s(0.02);
+        let r = Rollout::new(s, 0.0, &model, opts).expect("valid");
+        assert_eq!(r.last().and_then(|x| x.event), Some(Event::Net));
     }
 
     #[test]
