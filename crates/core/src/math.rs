@@ -3,7 +3,7 @@
 //! The core is written once, generic over [`Real`], and instantiated for `f32`
 //! (firmware, Cortex-M4F FPU) and `f64` (analysis, simulation).
 
-use nalgebra::{RealField, Vector2, Vector3};
+use nalgebra::{Matrix3, RealField, Vector2, Vector3};
 
 /// A floating-point scalar the core can run on: `f32` or `f64`.
 pub trait Real: RealField + Copy + Default + core::fmt::Debug {}
@@ -14,6 +14,8 @@ impl Real for f64 {}
 pub type Vec3<T> = Vector3<T>;
 /// A 2-vector in SI units.
 pub type Vec2<T> = Vector2<T>;
+/// A 3×3 matrix (a covariance of a 3-vector, a rotation); the frame is named where it is used.
+pub type Mat3<T> = Matrix3<T>;
 
 /// Converts an `f64` constant into the scalar type `T` (rounding for `f32`).
 #[inline(always)]

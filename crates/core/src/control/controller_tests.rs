@@ -234,6 +234,7 @@ fn garbage_frames_are_refused_and_config_is_validated() {
     let old = Observation {
         t_us: 10,
         pos: Vec3::new(0.0, 1.0, 0.3),
+        cov: None,
     };
     assert_eq!(
         c.tick(2_000, Some(old), false).event,

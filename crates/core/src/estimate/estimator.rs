@@ -9,8 +9,9 @@
 //!   gate on the NIS; re-initialisation after `reinit_after` rejections in a row.
 
 use super::error::EstimateError;
-use super::init::{Frames, robust_fit};
+use super::init::{Frames, residual_variance, robust_fit};
 use super::jacobian::{Mat9, at, process_noise, saltation, set, transition};
+use super::noise::{MeasurementNoise, NOISE_GATE_FACTOR};
 use super::observation::{Observation, ObservationWindow};
 use super::params::{EstimatorParams, MIN_INIT_FRAMES};
 use super::quality::Quality;
@@ -128,6 +129,8 @@ pub struct Estimator<T: Real, const N: usize = 16> {
     init_since_us: Option<u64>,
     bounces_seen: u32,
     last_bounce: Option<BounceSeen<T>>,
+    /// The camera's measurement noise, adapted across tracks.
+    noise: MeasurementNoise<T>,
 }
 
 impl<T: Real, const N: usize> Estimator<T, N> {
@@ -148,6 +151,13 @@ impl<T: Real, const N: usize> Estimator<T, N> {
             init_since_us: None,
             bounces_seen: 0,
             last_bounce: None,
+            noise: MeasurementNoise::new(
+                params.meas_sigma_m,
+                params.meas_sigma_min_m,
+                params.meas_sigma_max_m,
+                params.noise_memory,
+                params.adapt_noise,
+            ),
         })
     }
 
@@ -180,6 +190,17 @@ impl<T: Real, const N: usize> Estimator<T, N> {
     /// an accepted frame after them, plus unpredicted bounces found by a re-initialisation.
     pub fn bounces_seen(&self) -> u32 {
         self.bounces_seen
+    }
+
+    /// The measurement noise as adapted so far (the configured σ without adaptation).
+    /// It belongs to the camera, not to a flight: [`reset`](Self::reset) keeps it.
+    pub fn noise(&self) -> &MeasurementNoise<T> {
+        &self.noise
+    }
+
+    /// Forgets the adapted noise: back to the configured σ (a different camera).
+    pub fn reset_noise(&mut self) {
+        self.noise.clear();
     }
 
     /// The newest bounce counted by [`bounces_seen`](Self::bounces_seen).
@@ -233,10 +254,13 @@ impl<T: Real, const N: usize> Estimator<T, N> {
         };
         let e = make_estimate(t.t_us, &t.x, &t.p, t.contact_left_s);
         let pr = &self.params;
+        // The σ limits are set for the configured noise; the estimate's σ grow with the
+        // camera's, so the limits follow the adapted noise (never below the configured).
+        let k = self.noise.scale().max(T::one());
         let usable = t.frames_used >= pr.usable_min_frames
             && t.consecutive_rejections <= pr.usable_max_rejections
-            && e.pos_sigma_m <= pr.usable_max_pos_sigma_m
-            && e.vel_sigma_m_s <= pr.usable_max_vel_sigma_m_s
+            && e.pos_sigma_m <= pr.usable_max_pos_sigma_m * k
+            && e.vel_sigma_m_s <= pr.usable_max_vel_sigma_m_s * k
             && t.nis_mean <= pr.usable_max_nis;
         Quality {
             initialized: true,
@@ -347,7 +371,15 @@ impl<T: Real, const N: usize> Estimator<T, N> {
         if frames.len() < usize::from(self.params.init_frames) {
             return Ok(UpdateOutcome::Buffering);
         }
-        let Some(fit) = robust_fit(&frames, &self.params) else {
+        let Some(fit) = robust_fit(&frames, &self.params, &self.noise.variance()) else {
+            // No flight fits the frames at the adapted noise: their residual tells how
+            // noisy the camera may be (a noise far above the prior would otherwise keep
+            // every track from starting). Frames that carry a covariance say it themselves.
+            if !frames.any_covariance()
+                && let Some((rss, jitter)) = residual_variance(&frames, &self.params)
+            {
+                self.noise.add_fit_residual(&rss, &jitter);
+            }
             return Ok(UpdateOutcome::Buffering);
         };
         let mut track = new_track(fit.t_us, fit.state, fit.cov, used_frames(&fit));
@@ -367,7 +399,7 @@ impl<T: Real, const N: usize> Estimator<T, N> {
         if frames.len() < usize::from(MIN_INIT_FRAMES) {
             return None;
         }
-        let fit = robust_fit(&frames, &self.params)?;
+        let fit = robust_fit(&frames, &self.params, &self.noise.variance())?;
         let kind = self.classify(old, fit.t_us, &fit.state);
         let mut track = new_track(fit.t_us, fit.state, fit.cov, used_frames(&fit));
         for i in fit.last + 1..frames.len() {
@@ -483,7 +515,7 @@ impl<T: Real, const N: usize> Estimator<T, N> {
         track.x = pr.x;
         track.p = pr.p;
         track.contact_left_s = pr.contact_left_s;
-        let (accepted, nis) = ekf_update(track, &obs.pos, &self.params)?;
+        let (accepted, nis) = ekf_update(track, obs, &self.params, &mut self.noise)?;
         if !state_ok(&track.x, &track.p) {
             return Err(EstimateError::Diverged);
         }
@@ -682,24 +714,35 @@ fn bounce_noise<T: Real>(params: &EstimatorParams<T>) -> Mat9<T> {
     q
 }
 
-/// The measurement update with the gate; returns (accepted, NIS).
+/// The measurement update with the gate; returns (accepted, NIS). The measurement
+/// covariance is the frame's own, or the adapted noise; the timestamp jitter adds
+/// `σ_t² v vᵀ` to either. A frame without its own covariance whose NIS passes the
+/// noise gate gives the adaptation a sample (accepted or not: see `estimate/noise.rs`).
 fn ekf_update<T: Real>(
     track: &mut Track<T>,
-    z: &Vec3<T>,
+    obs: &Observation<T>,
     params: &EstimatorParams<T>,
+    noise: &mut MeasurementNoise<T>,
 ) -> Result<(bool, T), EstimateError> {
     let p = track.p;
     let v = track.x.vel;
-    let s2 = params.meas_sigma_m * params.meas_sigma_m;
     let j2 = params.time_jitter_sigma_s * params.time_jitter_sigma_s;
-    let r = Matrix3::identity() * s2 + v * v.transpose() * j2;
+    let jitter = v * v.transpose() * j2;
+    let r = obs
+        .cov
+        .unwrap_or_else(|| Matrix3::from_diagonal(&noise.variance()))
+        + jitter;
     let ppos = Matrix3::from_fn(|i, j| at(&p, i, j));
     let s = ppos + r;
     let sinv = s.cholesky().ok_or(EstimateError::Diverged)?.inverse();
-    let y = z - track.x.pos;
+    let y = obs.pos - track.x.pos;
     let nis = (y.transpose() * sinv * y).x;
     if !nis.is_finite() {
         return Err(EstimateError::Diverged);
+    }
+    if obs.cov.is_none() && nis <= params.gate_chi2 * lit::<T>(NOISE_GATE_FACTOR) {
+        let other = ppos.diagonal() + jitter.diagonal();
+        noise.add_innovation(&y, &s.diagonal(), &other);
     }
     if nis > params.gate_chi2 {
         return Ok((false, nis));
@@ -789,6 +832,7 @@ mod tests {
                 Observation {
                     t_us: T0_US + (t * 1e6).round() as u64,
                     pos,
+                    cov: None,
                 }
             })
             .collect()

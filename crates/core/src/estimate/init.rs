@@ -53,6 +53,11 @@ impl<T: Real> Frames<T> {
         self.n
     }
 
+    /// `true` when some frame carries its own covariance.
+    pub(crate) fn any_covariance(&self) -> bool {
+        self.iter_except(None).any(|o| o.cov.is_some())
+    }
+
     pub(crate) fn get(&self, i: usize) -> Option<&Observation<T>> {
         self.buf.get(i).and_then(Option::as_ref)
     }
@@ -79,13 +84,33 @@ pub(crate) struct Fit<T: Real> {
     pub score: T,
 }
 
+/// The measurement variance of frame `o` per axis: its own covariance's diagonal, or the
+/// estimator's (adapted) `var`, plus the timestamp jitter's `σ_t² v_i²` at velocity `v`.
+fn frame_var<T: Real>(o: &Observation<T>, var: &Vec3<T>, j2: T, v: &Vec3<T>) -> Vec3<T> {
+    let base = o.cov.map_or(*var, |c| Vec3::new(c.m11, c.m22, c.m33));
+    Vec3::new(
+        base.x + j2 * v.x * v.x,
+        base.y + j2 * v.y * v.y,
+        base.z + j2 * v.z * v.z,
+    )
+}
+
+/// The weighted least-squares quadratic of one axis: its normal matrix and coefficients.
+struct AxisFit<T: Real> {
+    ninv: Matrix3<T>,
+    c: Vector3<T>,
+}
+
 /// Fits `p(t) = p₀ + v₀ t + a t²/2` per axis to the frames (all, or all but `skip`),
-/// weighting each axis by `σ² + σ_t² v²`. `None` when there are too few frames, the
-/// normal matrix is singular, the residuals fail the χ² test or the speed is absurd.
+/// weighting each frame's axis `i` by the inverse of its measurement variance
+/// ([`frame_var`]: its own covariance or the adapted `var`, plus the jitter at the
+/// velocity of an unweighted first pass). `None` when there are too few frames, a normal
+/// matrix is singular, the residuals fail the χ² test or the speed is absurd.
 pub(crate) fn fit<T: Real>(
     frames: &Frames<T>,
     skip: Option<usize>,
     params: &EstimatorParams<T>,
+    var: &Vec3<T>,
 ) -> Option<Fit<T>> {
     let used = frames.iter_except(skip).count();
     if used < usize::from(super::params::MIN_INIT_FRAMES) {
@@ -108,36 +133,43 @@ pub(crate) fn fit<T: Real>(
         let tau = -lit::<T>(dt_us as f64 * 1e-6) / span;
         Vector3::new(T::one(), tau, half * tau * tau)
     };
-    let mut n = Matrix3::zeros();
-    let mut b = Matrix3::zeros(); // column k: Σ φ p_k
-    for o in frames.iter_except(skip) {
-        let f = phi(o);
-        n += f * f.transpose();
-        b += f * o.pos.transpose();
+    let j2 = params.time_jitter_sigma_s * params.time_jitter_sigma_s;
+    let solve = |v: &Vec3<T>, axis: usize| -> Option<AxisFit<T>> {
+        let mut n = Matrix3::zeros();
+        let mut b = Vector3::zeros();
+        for o in frames.iter_except(skip) {
+            let w = T::one() / *frame_var(o, var, j2, v).get(axis)?;
+            let f = phi(o);
+            n += f * f.transpose() * w;
+            b += f * (*o.pos.get(axis)? * w);
+        }
+        let ninv = n.cholesky()?.inverse();
+        Some(AxisFit { c: ninv * b, ninv })
+    };
+    // Two passes: the jitter term needs the velocity.
+    let mut v0 = Vec3::zeros();
+    let mut axes = [solve(&v0, 0)?, solve(&v0, 1)?, solve(&v0, 2)?];
+    for _ in 0..2 {
+        v0 = Vec3::new(axes[0].c.y, axes[1].c.y, axes[2].c.y) / span;
+        if !crate::math::finite3(&v0) {
+            return None;
+        }
+        axes = [solve(&v0, 0)?, solve(&v0, 1)?, solve(&v0, 2)?];
     }
-    let ninv = n.cholesky()?.inverse();
-    let c = ninv * b; // column k: (p₀, v₀·span, a·span²) of axis k
-    let g = |m: &Matrix3<T>, i: usize, j: usize| m.get((i, j)).copied().unwrap_or_else(T::zero);
-    let row = |i: usize| Vec3::new(g(&c, i, 0), g(&c, i, 1), g(&c, i, 2));
-    let p0 = row(0);
-    let v0 = row(1) / span;
+    let p0 = Vec3::new(axes[0].c.x, axes[1].c.x, axes[2].c.x);
+    v0 = Vec3::new(axes[0].c.y, axes[1].c.y, axes[2].c.y) / span;
     let speed = v0.norm();
     if !speed.is_finite() || speed > lit(MAX_SPEED_M_S) || !crate::math::finite3(&p0) {
         return None;
     }
-    let s2 = params.meas_sigma_m * params.meas_sigma_m;
-    let j2 = params.time_jitter_sigma_s * params.time_jitter_sigma_s;
-    let var = Vec3::new(
-        s2 + j2 * v0.x * v0.x,
-        s2 + j2 * v0.y * v0.y,
-        s2 + j2 * v0.z * v0.z,
-    );
     let mut chi2 = T::zero();
     for o in frames.iter_except(skip) {
         let f = phi(o);
-        let pred = c.transpose() * f;
-        let r = o.pos - pred;
-        chi2 += r.x * r.x / var.x + r.y * r.y / var.y + r.z * r.z / var.z;
+        let fv = frame_var(o, var, j2, &v0);
+        for (i, a) in axes.iter().enumerate() {
+            let r = *o.pos.get(i)? - a.c.dot(&f);
+            chi2 += r * r / *fv.get(i)?;
+        }
     }
     let bound = lit::<T>(chi2_999(3 * (used - 3)));
     let score = chi2 / bound;
@@ -146,12 +178,13 @@ pub(crate) fn fit<T: Real>(
     }
     let mut cov = Mat9::zeros();
     let k = params.init_cov_scale;
-    let (n00, n01, n11) = (g(&ninv, 0, 0), g(&ninv, 0, 1), g(&ninv, 1, 1));
-    for (i, vi) in [var.x, var.y, var.z].into_iter().enumerate() {
-        set(&mut cov, i, i, k * vi * n00);
-        set(&mut cov, i, i + 3, k * vi * n01 / span);
-        set(&mut cov, i + 3, i, k * vi * n01 / span);
-        set(&mut cov, i + 3, i + 3, k * vi * n11 / (span * span));
+    let g = |m: &Matrix3<T>, i: usize, j: usize| m.get((i, j)).copied().unwrap_or_else(T::zero);
+    for (i, a) in axes.iter().enumerate() {
+        let (n00, n01, n11) = (g(&a.ninv, 0, 0), g(&a.ninv, 0, 1), g(&a.ninv, 1, 1));
+        set(&mut cov, i, i, k * n00);
+        set(&mut cov, i, i + 3, k * n01 / span);
+        set(&mut cov, i + 3, i, k * n01 / span);
+        set(&mut cov, i + 3, i + 3, k * n11 / (span * span));
         let w = params.spin_prior_sigma_rad_s;
         set(&mut cov, i + 6, i + 6, w * w);
     }
@@ -165,20 +198,67 @@ pub(crate) fn fit<T: Real>(
     })
 }
 
+/// The residual variance per axis of the unweighted quadratic through all the frames
+/// (`RSS_i / (M − 3)`, an unbiased estimate of the measurement variance when the frames
+/// are one flight), and the jitter's part of it (`σ_t² v_i²`). `None` with too few frames.
+pub(crate) fn residual_variance<T: Real>(
+    frames: &Frames<T>,
+    params: &EstimatorParams<T>,
+) -> Option<(Vec3<T>, Vec3<T>)> {
+    let used = frames.len();
+    if used < usize::from(super::params::MIN_INIT_FRAMES) {
+        return None;
+    }
+    let first = frames.get(0)?;
+    let newest = frames.get(used - 1)?;
+    let span = lit::<T>(newest.t_us.checked_sub(first.t_us)? as f64 * 1e-6);
+    if span <= T::zero() {
+        return None;
+    }
+    let half = lit::<T>(0.5);
+    let phi = |o: &Observation<T>| {
+        let dt_us = newest.t_us.saturating_sub(o.t_us);
+        let tau = -lit::<T>(dt_us as f64 * 1e-6) / span;
+        Vector3::new(T::one(), tau, half * tau * tau)
+    };
+    let mut n = Matrix3::zeros();
+    let mut b = Matrix3::zeros();
+    for o in frames.iter_except(None) {
+        let f = phi(o);
+        n += f * f.transpose();
+        b += f * o.pos.transpose();
+    }
+    let c = n.cholesky()?.inverse() * b;
+    let mut rss = Vec3::zeros();
+    for o in frames.iter_except(None) {
+        let r = o.pos - c.transpose() * phi(o);
+        rss += r.component_mul(&r);
+    }
+    let dof = lit::<T>((used - 3) as f64);
+    let v0 = Vec3::new(
+        c.get((1, 0)).copied()?,
+        c.get((1, 1)).copied()?,
+        c.get((1, 2)).copied()?,
+    ) / span;
+    let j2 = params.time_jitter_sigma_s * params.time_jitter_sigma_s;
+    Some((rss / dof, v0.component_mul(&v0) * j2))
+}
+
 /// The fit of all frames, or — when it fails and there are at least 5 — the best passing
 /// leave-one-out fit (one outlier among the frames).
 pub(crate) fn robust_fit<T: Real>(
     frames: &Frames<T>,
     params: &EstimatorParams<T>,
+    var: &Vec3<T>,
 ) -> Option<Fit<T>> {
-    if let Some(f) = fit(frames, None, params) {
+    if let Some(f) = fit(frames, None, params, var) {
         return Some(f);
     }
     if frames.len() < usize::from(super::params::MIN_INIT_FRAMES) + 1 {
         return None;
     }
     (0..frames.len())
-        .filter_map(|i| fit(frames, Some(i), params))
+        .filter_map(|i| fit(frames, Some(i), params, var))
         .min_by(|a, b| {
             a.score
                 .partial_cmp(&b.score)
@@ -206,6 +286,7 @@ mod tests {
             f.push(Observation {
                 t_us: 1_000_000 + k * 10_000,
                 pos,
+                cov: None,
             });
         }
         f
@@ -213,20 +294,21 @@ mod tests {
 
     fn fit_recovers<T: Real>() {
         let p = EstimatorParams::<T>::default();
-        let f = robust_fit(&frames::<T>(None), &p).expect("fits");
+        let var = Vec3::repeat(p.meas_sigma_m * p.meas_sigma_m);
+        let f = robust_fit(&frames::<T>(None), &p, &var).expect("fits");
         assert_eq!(f.t_us, 1_050_000);
         let v = f.state.vel;
         assert!((to_f64(v.y) + 5.0).abs() < 0.1, "vy {}", to_f64(v.y));
         // z velocity at t = 0.05: 1 − 9.8·0.05 = 0.51.
         assert!((to_f64(v.z) - 0.51).abs() < 0.2, "vz {}", to_f64(v.z));
         assert!(
-            fit(&frames::<T>(Some(3)), None, &p).is_none(),
+            fit(&frames::<T>(Some(3)), None, &p, &var).is_none(),
             "outlier fails the χ² test"
         );
-        let f = robust_fit(&frames::<T>(Some(3)), &p).expect("leave one out");
+        let f = robust_fit(&frames::<T>(Some(3)), &p, &var).expect("leave one out");
         assert!((to_f64(f.state.vel.y) + 5.0).abs() < 0.1);
         assert_eq!(f.last, 5);
-        let f = robust_fit(&frames::<T>(Some(5)), &p).expect("leave the newest out");
+        let f = robust_fit(&frames::<T>(Some(5)), &p, &var).expect("leave the newest out");
         assert_eq!(f.last, 4);
         assert_eq!(f.t_us, 1_040_000);
     }

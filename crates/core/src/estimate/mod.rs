@@ -13,6 +13,7 @@
 //! - [`params`] — [`EstimatorParams`] (plain data, `Default`, `validate()`);
 //! - [`estimator`] — [`Estimator`], [`Estimate`], [`UpdateOutcome`], [`BounceSeen`];
 //! - [`quality`] — [`Quality`] and its [`usable`](Quality::usable) flag;
+//! - [`noise`] — [`MeasurementNoise`]: the measurement noise adapted from the innovations;
 //! - [`jacobian`] — the linearisations (flight Jacobian, bounce Jacobian, saltation);
 //! - [`error`] — [`EstimateError`].
 //!
@@ -45,6 +46,7 @@ pub mod error;
 pub mod estimator;
 mod init;
 pub mod jacobian;
+pub mod noise;
 pub mod observation;
 pub mod params;
 pub mod quality;
@@ -54,6 +56,7 @@ pub use estimator::{
     BounceSeen, Estimate, Estimator, MAX_PREDICT_US, MAX_SUBSTEPS, ReinitKind, UpdateOutcome,
 };
 pub use jacobian::{Mat9, Vec9};
-pub use observation::{Observation, ObservationWindow};
+pub use noise::MeasurementNoise;
+pub use observation::{MAX_FRAME_SIGMA_M, MIN_FRAME_SIGMA_M, Observation, ObservationWindow};
 pub use params::{EstimatorParams, MIN_INIT_FRAMES};
 pub use quality::Quality;

@@ -1,9 +1,18 @@
 //! Timestamped ball observations and a fixed-capacity window of the latest ones.
 
 use super::error::EstimateError;
-use crate::math::{Real, Vec3, finite3};
+use crate::math::{Mat3, Real, Vec3, finite3, lit};
 
-/// One measured ball position: a stereo frame's triangulated ball centre.
+/// Smallest standard deviation a frame's own covariance may give along any direction, m
+/// (10 µm: no stereo rig measures a flying ball better; a smaller value is a units error).
+pub const MIN_FRAME_SIGMA_M: f64 = 1e-5;
+
+/// Largest standard deviation a frame's own covariance may give along any direction, m
+/// (0.1 m: a frame that uncertain carries no information about a 40 mm ball).
+pub const MAX_FRAME_SIGMA_M: f64 = 0.1;
+
+/// One measured ball position: a stereo frame's triangulated ball centre, optionally with
+/// the covariance the vision system computed for it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Observation<T: Real> {
     /// Capture time of the frame, µs, on the camera clock (any epoch; only differences
@@ -11,24 +20,88 @@ pub struct Observation<T: Real> {
     pub t_us: u64,
     /// Ball centre, table frame T, m.
     pub pos: Vec3<T>,
+    /// The measurement covariance of `pos`, table frame T, m² (symmetric positive
+    /// definite; e.g. a triangulation's first-order covariance). `None`: the estimator
+    /// uses its own (adapted) measurement noise.
+    pub cov: Option<Mat3<T>>,
 }
 
 impl<T: Real> Observation<T> {
-    /// A validated observation.
+    /// A validated observation without a covariance of its own.
     pub fn new(t_us: u64, pos: Vec3<T>) -> Result<Self, EstimateError> {
-        let o = Self { t_us, pos };
+        let o = Self {
+            t_us,
+            pos,
+            cov: None,
+        };
         o.validate()?;
         Ok(o)
     }
 
-    /// Refuses NaN and infinite coordinates.
+    /// A validated observation that carries its measurement covariance `cov` (m², frame T).
+    ///
+    /// # Errors
+    /// [`EstimateError::NonFinite`] for a non-finite position or covariance entry,
+    /// [`EstimateError::InvalidInput`] for a covariance that is not symmetric, not
+    /// positive definite, or whose σ along some direction is outside
+    /// [[`MIN_FRAME_SIGMA_M`], [`MAX_FRAME_SIGMA_M`]].
+    pub fn with_covariance(t_us: u64, pos: Vec3<T>, cov: Mat3<T>) -> Result<Self, EstimateError> {
+        let o = Self {
+            t_us,
+            pos,
+            cov: Some(cov),
+        };
+        o.validate()?;
+        Ok(o)
+    }
+
+    /// Refuses NaN and infinite coordinates, and a covariance that is not a plausible
+    /// measurement covariance (see [`with_covariance`](Self::with_covariance)).
     pub fn validate(&self) -> Result<(), EstimateError> {
-        if finite3(&self.pos) {
-            Ok(())
-        } else {
-            Err(EstimateError::NonFinite("observation position"))
+        if !finite3(&self.pos) {
+            return Err(EstimateError::NonFinite("observation position"));
+        }
+        match &self.cov {
+            None => Ok(()),
+            Some(c) => validate_covariance(c),
         }
     }
+}
+
+/// A measurement covariance: finite, symmetric (to a relative 1e-6, f32 round-off), positive
+/// definite, with every eigenvalue in [`MIN_FRAME_SIGMA_M`]², [`MAX_FRAME_SIGMA_M`]².
+fn validate_covariance<T: Real>(c: &Mat3<T>) -> Result<(), EstimateError> {
+    if !c.iter().all(|v| v.is_finite()) {
+        return Err(EstimateError::NonFinite("observation covariance"));
+    }
+    let scale = c.iter().fold(T::zero(), |m, v| m.max(v.abs()));
+    let asym = (c - c.transpose())
+        .iter()
+        .fold(T::zero(), |m, v| m.max(v.abs()));
+    if asym > scale * lit::<T>(1e-6) {
+        return Err(EstimateError::InvalidInput(
+            "observation covariance (not symmetric)",
+        ));
+    }
+    // Symmetric 3×3: the eigenvalues are real; the smallest must be above the floor (which
+    // also makes the matrix positive definite) and the largest below the ceiling.
+    let eig = c.symmetric_eigenvalues();
+    let lo = eig
+        .iter()
+        .fold(T::max_value().unwrap_or_else(T::one), |m, v| m.min(*v));
+    let hi = eig.iter().fold(T::zero(), |m, v| m.max(*v));
+    let (min, max) = (lit::<T>(MIN_FRAME_SIGMA_M), lit::<T>(MAX_FRAME_SIGMA_M));
+    if !lo.is_finite() || lo < min * min {
+        return Err(EstimateError::InvalidInput(
+            "observation covariance (not positive definite, or σ below 10 µm)",
+        ));
+    }
+    if hi > max * max {
+        return Err(EstimateError::InvalidInput(
+            "observation covariance (σ above 0.1 m)",
+        ));
+    }
+    Ok(())
 }
 
 /// The latest `N` observations in time order, in a ring (no heap).
@@ -153,6 +226,7 @@ mod tests {
         Observation {
             t_us,
             pos: Vec3::new(lit(x), T::zero(), T::zero()),
+            cov: None,
         }
     }
 

@@ -12,8 +12,20 @@ pub const MIN_INIT_FRAMES: u8 = 4;
 /// refuses non-finite and out-of-range values.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EstimatorParams<T: Real> {
-    /// Standard deviation of each coordinate of a measured position, m (default 2 mm).
+    /// Standard deviation of each coordinate of a measured position, m (default 2 mm):
+    /// the prior of the adapted noise (`adapt_noise`), or the noise itself without it.
+    /// A frame that carries its own covariance uses that instead.
     pub meas_sigma_m: T,
+    /// Adapt the measurement noise online from the innovations (covariance matching with
+    /// a memory of `noise_memory` frames, `estimate/noise.rs`; default true).
+    pub adapt_noise: bool,
+    /// Lower bound of the adapted σ per axis, m (default 0.5 mm).
+    pub meas_sigma_min_m: T,
+    /// Upper bound of the adapted σ per axis, m (default 30 mm).
+    pub meas_sigma_max_m: T,
+    /// Memory of the adaptation, frames: a sample's weight decays by `1 − 1/memory` per
+    /// frame (default 150, about three rally balls at 100 Hz; 10..=100 000).
+    pub noise_memory: u32,
     /// Standard deviation of a frame's timestamp error, s (default 0.3 ms: ±0.5 ms
     /// uniform). Enters the measurement covariance as `σ_t² v vᵀ`.
     pub time_jitter_sigma_s: T,
@@ -68,6 +80,10 @@ impl<T: Real> Default for EstimatorParams<T> {
     fn default() -> Self {
         Self {
             meas_sigma_m: lit(0.002),
+            adapt_noise: true,
+            meas_sigma_min_m: lit(0.0005),
+            meas_sigma_max_m: lit(0.03),
+            noise_memory: 150,
             time_jitter_sigma_s: lit(0.0003),
             accel_noise_psd: lit(0.005),
             spin_noise_psd: lit(1.0),
@@ -104,6 +120,18 @@ impl<T: Real> EstimatorParams<T> {
     /// Refuses non-finite values and values outside their physical range.
     pub fn validate(&self) -> Result<(), EstimateError> {
         range(self.meas_sigma_m, 1e-5, 0.1, "meas_sigma_m")?;
+        range(self.meas_sigma_min_m, 1e-5, 0.1, "meas_sigma_min_m")?;
+        range(self.meas_sigma_max_m, 1e-5, 0.1, "meas_sigma_max_m")?;
+        if !(self.meas_sigma_min_m <= self.meas_sigma_m
+            && self.meas_sigma_m <= self.meas_sigma_max_m)
+        {
+            return Err(EstimateError::InvalidInput(
+                "meas_sigma_m (meas_sigma_min_m <= meas_sigma_m <= meas_sigma_max_m)",
+            ));
+        }
+        if !(10..=100_000).contains(&self.noise_memory) {
+            return Err(EstimateError::InvalidInput("noise_memory (10..=100000)"));
+        }
         range(self.time_jitter_sigma_s, 0.0, 0.01, "time_jitter_sigma_s")?;
         range(self.accel_noise_psd, 0.0, 1e3, "accel_noise_psd")?;
         range(self.spin_noise_psd, 0.0, 1e6, "spin_noise_psd")?;
@@ -151,6 +179,21 @@ impl<T: Real> EstimatorParams<T> {
     #[must_use]
     pub fn with_meas_sigma_m(mut self, s: T) -> Self {
         self.meas_sigma_m = s;
+        self
+    }
+
+    /// Turns the online adaptation of the measurement noise on or off.
+    #[must_use]
+    pub fn with_adapt_noise(mut self, on: bool) -> Self {
+        self.adapt_noise = on;
+        self
+    }
+
+    /// Sets the bounds of the adapted measurement σ, m.
+    #[must_use]
+    pub fn with_meas_sigma_bounds_m(mut self, min: T, max: T) -> Self {
+        self.meas_sigma_min_m = min;
+        self.meas_sigma_max_m = max;
         self
     }
 
@@ -211,6 +254,14 @@ mod tests {
         assert!(matches!(p.validate(), Err(EstimateError::InvalidInput(_))));
         let p = EstimatorParams::<T>::default().with_reinit_after(0);
         assert!(p.validate().is_err());
+        // The prior σ must lie within the adaptation's bounds.
+        let p = EstimatorParams::<T>::default().with_meas_sigma_bounds_m(lit(0.003), lit(0.01));
+        assert!(matches!(p.validate(), Err(EstimateError::InvalidInput(_))));
+        let p = EstimatorParams::<T> {
+            noise_memory: 5,
+            ..Default::default()
+        };
+        assert!(matches!(p.validate(), Err(EstimateError::InvalidInput(_))));
     }
 
     #[test]
