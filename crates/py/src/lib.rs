@@ -16,6 +16,7 @@ mod pulse;
 mod sim;
 mod strike;
 mod trace;
+mod tracks;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -29,6 +30,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::run_trials, m)?)?;
     m.add_function(wrap_pyfunction!(config::parse_config, m)?)?;
     m.add_function(wrap_pyfunction!(trace::trace_trial, m)?)?;
+    m.add_function(wrap_pyfunction!(tracks::load_tracks, m)?)?;
+    m.add_function(wrap_pyfunction!(tracks::save_tracks, m)?)?;
+    m.add_function(wrap_pyfunction!(tracks::prepare_flights, m)?)?;
+    m.add_function(wrap_pyfunction!(tracks::track_crossing_z, m)?)?;
     m.add_class::<pulse::PyStepGenerator>()?;
     m.add_class::<control::PyController>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -15,6 +15,8 @@
 //! - [`run_config`]: the run configuration (TOML) shared by the CLI and the Python package;
 //! - [`rng`]: the seeded, value-stable random streams;
 //! - [`states`]: loader of DeepMind's real post-hit ball states (JSON);
+//! - [`tracks`]: recorded ball tracks (CSV, JSON): frame transforms, flights, bounces,
+//!   statistics and the table fit (`docs/real-flights.md`);
 //! - [`drive`]: the core's axis drivers on the world (one shared drive configuration);
 //! - [`trial`]: trials (the controller against the world, judged), the reachability
 //!   oracle, records, summaries, rallies; the `pingpong-sim` binary runs them;
@@ -32,6 +34,7 @@ pub mod rng;
 pub mod run_config;
 pub mod states;
 pub mod trace;
+pub mod tracks;
 pub mod trial;
 pub mod truth_ball;
 pub mod vision;
