@@ -1,4 +1,4 @@
-"""The pingpong command line: ``python -m pingpong demo|trials|plan|plot`` (also ``pingpong``).
+"""The pingpong command line: ``python -m pingpong demo|trials|plan|plot|eval-prediction`` (also ``pingpong``).
 
 - ``demo``: the README's main job (a simulated match of real incoming balls per strategy,
   then the predictor); summary table and PNGs under ``--out``.
@@ -6,6 +6,10 @@
   with the per-trial arrays.
 - ``plan``: one strike plan from home at rest; prints it, ``--out`` plots the X/Y/Z axes.
 - ``plot``: the return-rate and landing figures from saved ``trials --json`` files.
+- ``eval-prediction``: the predictor on recorded flights (``--tracks FILE``, CSV or JSON): the
+  bounce and the rising plane crossing seen from each horizon, the estimator through the real
+  bounce, and with ``--observe-frames N`` the paper's metric against its published predictors
+  (``docs/real-flights.md``).
 
 ``--config FILE`` (demo, trials) reads a TOML file (``docs/config.md``); options given on the
 command line win over the file. Bad arguments exit with status 2 and a message.
@@ -77,6 +81,35 @@ def _noise(text: str) -> float:
     return v
 
 
+def _horizons(text: str) -> tuple[float, ...]:
+    parts = [p.strip() for p in text.split(",")]
+    if not parts or any(not p for p in parts):
+        raise argparse.ArgumentTypeError(f"a comma-separated list of horizons in ms, got {text!r}")
+    out = []
+    for p in parts:
+        v = _finite(p)
+        if not 0.0 < v <= 2000.0:
+            raise argparse.ArgumentTypeError(f"each horizon must be in (0, 2000] ms, got {p!r}")
+        out.append(v)
+    if len(set(out)) != len(out):
+        raise argparse.ArgumentTypeError(f"horizons given twice in {text!r}")
+    return tuple(out)
+
+
+def _plane_z(text: str) -> float:
+    v = _finite(text)
+    if not 0.03 <= v <= 2.0:
+        raise argparse.ArgumentTypeError(f"must be in [0.03, 2] m (above the ball's radius), got {text!r}")
+    return v
+
+
+def _lead_ms(text: str) -> float:
+    v = _finite(text)
+    if not 0.0 < v <= 2000.0:
+        raise argparse.ArgumentTypeError(f"must be in (0, 2000] ms, got {text!r}")
+    return v
+
+
 def _existing_file(text: str) -> Path:
     p = Path(text)
     if not p.is_file():
@@ -129,6 +162,22 @@ def _parser() -> argparse.ArgumentParser:
     q = sub.add_parser("plot", help="return-rate and landing figures from saved `trials --json` files")
     q.add_argument("--json", type=_existing_file, nargs="+", required=True, metavar="FILE", help="one or more trials JSON files")
     q.add_argument("--out", type=Path, default=Path("out"), metavar="DIR", help="folder for the PNGs (default out)")
+
+    e = sub.add_parser(
+        "eval-prediction",
+        help="the predictor on recorded flights: bounce, plane crossings per horizon, the paper's metric",
+    )
+    e.add_argument("--tracks", type=_existing_file, required=True, metavar="FILE", help="recorded tracks, .csv or .json (docs/real-flights.md)")
+    e.add_argument("--fit-table", action="store_true", help="fit the table plane to the recorded bounces and move it to z = 0")
+    e.add_argument("--turn", choices=("auto", "always", "never"), default="auto", help="turn flights by 180 deg about z toward -y (default auto: those travelling toward +y)")
+    e.add_argument("--horizons-ms", type=_horizons, default=(300.0, 150.0, 50.0), metavar="H,H,...", help="horizons before the measured crossing, ms (default 300,150,50)")
+    e.add_argument("--plane-z", type=_plane_z, default=0.25, metavar="Z", help="height of the rising crossing after the bounce, m (default 0.25)")
+    e.add_argument("--bounce-lead-ms", type=_lead_ms, default=100.0, metavar="MS", help="the bounce is predicted this long before it, ms (default 100)")
+    e.add_argument("--observe-frames", type=_positive_int, default=None, metavar="N", help="also the paper's metric: predict from the first N frames only")
+    e.add_argument("--paper-errors", type=_existing_file, default=None, metavar="CSV", help="the paper's per-shot errors (default: crossing_errors.csv beside --tracks, if any)")
+    e.add_argument("--limit", type=_positive_int, default=None, help="use the first N flights")
+    e.add_argument("--json", type=Path, default=None, metavar="OUT", help="write the summary to OUT and per-flight records to OUT.flights.jsonl")
+    e.add_argument("--plot", type=Path, default=None, metavar="PNG", help="error against horizon and the per-flight scatter")
     return parser
 
 
@@ -293,6 +342,80 @@ def _plot(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     return 0
 
 
+def _eval_prediction(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    from pingpong import eval_prediction as ev
+    from pingpong import tracks
+
+    try:
+        recorded = tracks.load(args.tracks)
+        fs = tracks.flights(recorded, turn=args.turn, fit_table=args.fit_table)
+    except (OSError, ValueError) as e:
+        parser.error(f"--tracks {args.tracks}: {e}")
+    if not fs.flights:
+        parser.error(f"--tracks {args.tracks}: no flight of at least 8 frames")
+    flights = fs.flights[: args.limit] if args.limit is not None else fs.flights
+    paper_path = args.paper_errors
+    if paper_path is None and args.observe_frames is not None:
+        beside = args.tracks.parent / "crossing_errors.csv"
+        paper_path = beside if beside.is_file() else None
+    shots: dict[str, ev.PaperShot] = {}
+    paper_z: dict[str, float] = {}
+    z_note = f"z = {args.plane_z:g} m"
+    if paper_path is not None and args.observe_frames is not None:
+        try:
+            shots = ev.load_paper_errors(paper_path)
+            z_raw, spread = ev.paper_height_m(recorded, shots)
+        except (OSError, ValueError) as e:
+            parser.error(f"--paper-errors {paper_path}: {e}")
+        # The paper's crossings lie at z_raw in the recording's frame; in each flight's frame the
+        # same points are at the flight's measured z at the paper's crossing time.
+        for f in flights:
+            s = shots.get(f.source_id)
+            t = f.track.t_s
+            if s is not None and s.crossing_t_s is not None and t[0] <= s.crossing_t_s <= t[-1]:
+                paper_z[f.track.id] = float(np.interp(s.crossing_t_s, t, f.track.pos_m[:, 2]))
+        z_note = f"the paper's height: z = {1e3 * z_raw:.1f} mm in the recording's frame (all within {1e3 * spread:.2f} mm)"
+    opts = ev.EvalOptions(
+        horizons_ms=args.horizons_ms, plane_z_m=args.plane_z, bounce_lead_ms=args.bounce_lead_ms,
+        observe_frames=args.observe_frames, paper_z_m=paper_z,
+    )  # fmt: skip
+    summary, records = ev.evaluate(flights, opts)
+    if fs.table_fit is not None:
+        tf = fs.table_fit
+        print(
+            f"table fit: top at {1e3 * tf.height_m:+.1f} mm, tilt {tf.tilt_deg:.2f} deg (dz/dx {tf.slope_x:+.4f}, "
+            f"dz/dy {tf.slope_y:+.4f}{'' if tf.tilt_fitted else ', height only'}), {tf.bounces_used} bounces "
+            f"({tf.bounces_dropped} dropped), rms {1e3 * tf.rms_residual_m:.1f} mm"
+        )
+        summary["table_fit"] = {k: v for k, v in tf.__dict__.items()}
+    rates = [f.stats.rate_hz for f in flights]
+    noise = np.array([f.stats.noise_m for f in flights]) * 1e3
+    print(
+        f"{args.tracks}: {len(flights)} flights ({fs.contacts} paddle contacts, {fs.gap_splits} gap splits, "
+        f"{fs.dropped_short} short pieces dropped), frame rate {np.median(rates):.1f} Hz, "
+        f"noise (median, mm) x {np.nanmedian(noise[:, 0]):.2f} y {np.nanmedian(noise[:, 1]):.2f} z {np.nanmedian(noise[:, 2]):.2f}"
+    )
+    print(ev.format_summary(summary, opts))
+    summary["options"] = {
+        "tracks": str(args.tracks), "fit_table": args.fit_table, "turn": args.turn, "horizons_ms": list(args.horizons_ms),
+        "plane_z_m": args.plane_z, "bounce_lead_ms": args.bounce_lead_ms, "observe_frames": args.observe_frames,
+        "limit": args.limit,
+    }  # fmt: skip
+    if args.observe_frames is not None and shots:
+        table = ev.paper_table(records, shots)
+        summary["paper_table"] = table
+        print(ev.format_paper(table, args.observe_frames, z_note))
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(_jsonable(summary), indent=1, allow_nan=False) + "\n", encoding="utf-8")
+        per = args.json.with_suffix(".flights.jsonl")
+        per.write_text("".join(json.dumps(_jsonable(r), allow_nan=False) + "\n" for r in records), encoding="utf-8")
+        print(f"wrote {args.json} and {per}")
+    if args.plot is not None:
+        print(f"wrote {ev.figure(records, summary, opts, args.plot)}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Runs the CLI; returns the exit code (argparse exits with 2 on bad arguments)."""
     parser = _parser()
@@ -321,6 +444,8 @@ def main(argv: list[str] | None = None) -> int:
         return _plan(parser, args)
     if args.command == "plot":
         return _plot(parser, args)
+    if args.command == "eval-prediction":
+        return _eval_prediction(parser, args)
     return 2  # pragma: no cover (argparse requires a command)
 
 

@@ -30,6 +30,10 @@ __all__ = [
     "run_trials",
     "trace_trial",
     "parse_config",
+    "load_tracks",
+    "save_tracks",
+    "prepare_flights",
+    "track_crossing_z",
     "StepGenerator",
     "Controller",
     "__version__",
@@ -176,6 +180,37 @@ def trace_trial(
 # --- run configuration (crates/py/src/config.rs) ---
 
 def parse_config(text: str) -> dict[str, dict[str, Any]]: ...
+
+# --- recorded tracks (crates/py/src/tracks.rs) ---
+
+def load_tracks(path: str) -> tuple[list[dict[str, Any]], list[str]]: ...
+def save_tracks(
+    path: str,
+    tracks: Sequence[
+        tuple[str, npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64] | None]
+    ],
+) -> None: ...
+def prepare_flights(
+    tracks: Sequence[
+        tuple[str, npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64] | None]
+    ],
+    rotation: Sequence[Sequence[float]],
+    offset_m: Sequence[float],
+    turn: str = "auto",
+    fit_table: bool = False,
+    radius_m: float = 0.02,
+    max_gap_s: float = 0.1,
+    min_speed_m_s: float = 0.5,
+    min_flight_frames: int = 8,
+    window: int = 7,
+) -> dict[str, Any]: ...
+def track_crossing_z(
+    t_s: npt.NDArray[np.float64],
+    pos_m: npt.NDArray[np.float64],
+    z_m: float,
+    after_t_s: float,
+    rising: bool = True,
+) -> tuple[float, tuple[float, float, float]] | None: ...
 
 # --- pulses (crates/py/src/pulse.rs) ---
 

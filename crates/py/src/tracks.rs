@@ -38,7 +38,9 @@ fn rows3(a: &PyReadonlyArray2<'_, f64>, name: &str, n: usize) -> PyResult<Vec<Ve
             a.dim()
         )));
     }
-    Ok(a.outer_iter().map(|r| Vec3::new(r[0], r[1], r[2])).collect())
+    Ok(a.outer_iter()
+        .map(|r| Vec3::new(r[0], r[1], r[2]))
+        .collect())
 }
 
 fn track_of(t: &PyTrack<'_>) -> PyResult<Track> {
@@ -46,7 +48,10 @@ fn track_of(t: &PyTrack<'_>) -> PyResult<Track> {
     let ts: Vec<f64> = ts.as_array().to_vec();
     let n = ts.len();
     let pos = rows3(pos, "pos_m", n)?;
-    let spin = spin.as_ref().map(|s| rows3(s, "spin_rad_s", n)).transpose()?;
+    let spin = spin
+        .as_ref()
+        .map(|s| rows3(s, "spin_rad_s", n))
+        .transpose()?;
     Track::new(id.clone(), ts, pos, spin).map_err(track_error)
 }
 
@@ -178,7 +183,9 @@ fn turn_of(name: &str) -> PyResult<Turn> {
 
 fn check_range(x: f64, lo: f64, hi: f64, name: &str) -> PyResult<f64> {
     if !(x.is_finite() && (lo..=hi).contains(&x)) {
-        return Err(value_error(format!("{name} must be in [{lo}, {hi}], got {x}")));
+        return Err(value_error(format!(
+            "{name} must be in [{lo}, {hi}], got {x}"
+        )));
     }
     Ok(x)
 }
@@ -215,7 +222,7 @@ pub fn prepare_flights<'py>(
         min_flight_frames: min_flight_frames.max(1),
         ..SplitOptions::default()
     };
-    if !(5..=15).contains(&window) || window % 2 == 0 {
+    if !(5..=15).contains(&window) || window.is_multiple_of(2) {
         return Err(value_error(format!(
             "window must be odd in [5, 15], got {window}"
         )));
@@ -227,23 +234,24 @@ pub fn prepare_flights<'py>(
         .iter()
         .map(|t| track_of(t).map(|t| t.transformed(&transform)))
         .collect::<PyResult<Vec<_>>>()?;
-    let (split, fit, flights) = py.detach(|| {
-        let split = tracks::split_flights(&ts, &opts);
-        let fit = if fit_table {
-            Some(tracks::fit_table(&split.flights, radius_m))
-        } else {
-            None
-        }
-        .transpose();
-        let fit = match fit {
-            Ok(f) => f,
-            Err(e) => return Err(e),
-        };
-        let t = fit.map_or_else(RigidTransform::identity, |f| f.transform);
-        let flights = tracks::apply_to_flights(&split.flights, &t, turn);
-        Ok((split, fit, flights))
-    })
-    .map_err(track_error)?;
+    let (split, fit, flights) = py
+        .detach(|| {
+            let split = tracks::split_flights(&ts, &opts);
+            let fit = if fit_table {
+                Some(tracks::fit_table(&split.flights, radius_m))
+            } else {
+                None
+            }
+            .transpose();
+            let fit = match fit {
+                Ok(f) => f,
+                Err(e) => return Err(e),
+            };
+            let t = fit.map_or_else(RigidTransform::identity, |f| f.transform);
+            let flights = tracks::apply_to_flights(&split.flights, &t, turn);
+            Ok((split, fit, flights))
+        })
+        .map_err(track_error)?;
     let d = PyDict::new(py);
     let list = PyList::empty(py);
     for f in &flights {

@@ -107,7 +107,7 @@ struct Building {
     last_line: u64,
 }
 
-fn field<'a>(rec: &'a csv::StringRecord, col: usize, line: u64) -> Result<&'a str, TrackError> {
+fn field(rec: &csv::StringRecord, col: usize, line: u64) -> Result<&str, TrackError> {
     rec.get(col).map(str::trim).ok_or(TrackError::Line {
         line,
         reason: "missing field".into(),
@@ -265,7 +265,7 @@ mod tests {
                         a,1.000,10,1000,300\n\
                         a,1.008,11,960,310\n\
                         b,2.000,0,-1000,300\n\
-                        a,1.016,12,920,318\n";
+                        a,1.016,12,920,325\n";
 
     #[test]
     fn reads_units_ids_and_order() {
@@ -273,7 +273,7 @@ mod tests {
         assert_eq!(set.tracks.len(), 2);
         assert_eq!(set.tracks[0].id(), "a");
         assert_eq!(set.tracks[0].len(), 3);
-        assert!((set.tracks[0].pos_m()[2] - Vec3::new(0.012, 0.92, 0.318)).norm() < 1e-12);
+        assert!((set.tracks[0].pos_m()[2] - Vec3::new(0.012, 0.92, 0.325)).norm() < 1e-12);
         assert_eq!(set.tracks[1].id(), "b");
         let m = "ID, T_S, z_m, y_m, x_m, note\nq,0.5,0.3,1.0,0.1,hello\n";
         let set = parse_csv(m).unwrap();
@@ -283,16 +283,33 @@ mod tests {
 
     #[test]
     fn round_trips_with_and_without_spin() {
-        let a = bouncing_track("r1", Vec3::new(0.1, 1.2, 0.3), Vec3::new(0.3, -5.0, 1.0), 80, 0.008);
-        let b = bouncing_track("r,2", Vec3::new(-0.2, 1.1, 0.25), Vec3::new(-0.1, -6.0, 0.5), 60, 0.008);
+        let a = bouncing_track(
+            "r1",
+            Vec3::new(0.1, 1.2, 0.3),
+            Vec3::new(0.3, -5.0, 1.0),
+            80,
+            0.008,
+        );
+        let b = bouncing_track(
+            "r,2",
+            Vec3::new(-0.2, 1.1, 0.25),
+            Vec3::new(-0.1, -6.0, 0.5),
+            60,
+            0.008,
+        );
         let text = write_csv(&[a.clone(), b.clone()]).unwrap();
         let back = parse_csv(&text).unwrap();
         assert_eq!(back.tracks, vec![a.clone(), b.clone()]);
-        let spin: Vec<_> = (0..a.len()).map(|i| Vec3::new(1.0, -2.5 * i as f64, 1e-3)).collect();
+        let spin: Vec<_> = (0..a.len())
+            .map(|i| Vec3::new(1.0, -2.5 * i as f64, 1e-3))
+            .collect();
         let s = Track::new("s", a.t_s().to_vec(), a.pos_m().to_vec(), Some(spin)).unwrap();
         let back = parse_csv(&write_csv(std::slice::from_ref(&s)).unwrap()).unwrap();
         assert_eq!(back.tracks, vec![s.clone()]);
-        assert!(matches!(write_csv(&[s, a]), Err(TrackError::Invalid { .. })));
+        assert!(matches!(
+            write_csv(&[s, a]),
+            Err(TrackError::Invalid { .. })
+        ));
     }
 
     fn line_of(text: &str) -> u64 {

@@ -71,7 +71,10 @@ mod tests {
     #[test]
     fn fits_a_parabola_exactly() {
         let t: Vec<f64> = (0..7).map(|i| 0.008 * i as f64 + 3.0).collect();
-        let y: Vec<f64> = t.iter().map(|t| 0.3 + 2.0 * (t - 3.024) - 4.9 * (t - 3.024).powi(2)).collect();
+        let y: Vec<f64> = t
+            .iter()
+            .map(|t| 0.3 + 2.0 * (t - 3.024) - 4.9 * (t - 3.024).powi(2))
+            .collect();
         let q = Quadratic::fit(&t, &y, 3.024).unwrap();
         assert!((q.c[0] - 0.3).abs() < 1e-12 && (q.c[1] - 2.0).abs() < 1e-9);
         assert!((q.at(3.1) - (0.3 + 2.0 * 0.076 - 4.9 * 0.076f64.powi(2))).abs() < 1e-9);

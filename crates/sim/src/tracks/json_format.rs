@@ -205,7 +205,9 @@ impl<'de> Visitor<'de> for TrackSeed<'_> {
                     id = Some(v);
                 }
                 "frames" if frames.is_none() => frames = Some(map.next_value()?),
-                "id" | "frames" => return Err(de::Error::custom(format!("duplicate field `{key}`"))),
+                "id" | "frames" => {
+                    return Err(de::Error::custom(format!("duplicate field `{key}`")));
+                }
                 other => return Err(de::Error::unknown_field(other, &["id", "frames"])),
             }
         }
@@ -266,7 +268,9 @@ pub fn parse_json(text: &str) -> Result<TrackSet, TrackError> {
 /// Writes tracks in the JSON format, one frame per line, values in Rust's shortest
 /// round-trip form ([`parse_json`] gives the same tracks back).
 pub fn write_json(tracks: &[Track]) -> String {
-    let mut s = format!("{{\n \"format\": \"{JSON_FORMAT}\",\n \"version\": {JSON_VERSION},\n \"tracks\": [");
+    let mut s = format!(
+        "{{\n \"format\": \"{JSON_FORMAT}\",\n \"version\": {JSON_VERSION},\n \"tracks\": ["
+    );
     for (k, tr) in tracks.iter().enumerate() {
         let id = serde_json::to_string(tr.id()).unwrap_or_else(|_| "\"?\"".into());
         s.push_str(if k == 0 { "\n" } else { ",\n" });
@@ -292,8 +296,16 @@ mod tests {
 
     #[test]
     fn round_trips() {
-        let a = bouncing_track("a\"1", Vec3::new(0.1, 1.2, 0.3), Vec3::new(0.3, -5.0, 1.0), 50, 0.008);
-        let spin: Vec<_> = (0..a.len()).map(|i| Vec3::new(-30.0, 1e-9 * i as f64, 150.5)).collect();
+        let a = bouncing_track(
+            "a\"1",
+            Vec3::new(0.1, 1.2, 0.3),
+            Vec3::new(0.3, -5.0, 1.0),
+            50,
+            0.008,
+        );
+        let spin: Vec<_> = (0..a.len())
+            .map(|i| Vec3::new(-30.0, 1e-9 * i as f64, 150.5))
+            .collect();
         let b = Track::new("b", a.t_s().to_vec(), a.pos_m().to_vec(), Some(spin)).unwrap();
         let text = write_json(&[a.clone(), b.clone()]);
         assert_eq!(parse_json(&text).unwrap().tracks, vec![a, b]);
@@ -334,7 +346,10 @@ mod tests {
         assert!(l >= 13);
         let (l, _) = line_of(&GOOD.replace("[1.0, 0, 1, 0.3]", "[1.0, 0, 1, 1e999]"));
         assert_eq!(l, 6);
-        let (l, r) = line_of(&GOOD.replace("\"frames\": [\n   [2.0, 0, 1, 0.3],\n   [2.01, 0, 0.95, 0.31]\n  ]", "\"frames\": []"));
+        let (l, r) = line_of(&GOOD.replace(
+            "\"frames\": [\n   [2.0, 0, 1, 0.3],\n   [2.01, 0, 0.95, 0.31]\n  ]",
+            "\"frames\": []",
+        ));
         assert_eq!(l, 9, "{r}");
         let empty = "{\"format\": \"pingpong-tracks\", \"version\": 1, \"tracks\": []}";
         assert_eq!(parse_json(empty), Err(TrackError::Empty));

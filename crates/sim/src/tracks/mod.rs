@@ -95,9 +95,11 @@ impl Track {
         if t_s.is_empty() {
             return Err(bad(None, "no frame".into()));
         }
-        if pos_m.len() != t_s.len() || spin_rad_s.as_ref().is_some_and(|s| s.len() != t_s.len())
-        {
-            return Err(bad(None, "times, positions and spins differ in length".into()));
+        if pos_m.len() != t_s.len() || spin_rad_s.as_ref().is_some_and(|s| s.len() != t_s.len()) {
+            return Err(bad(
+                None,
+                "times, positions and spins differ in length".into(),
+            ));
         }
         for (i, (t, p)) in t_s.iter().zip(&pos_m).enumerate() {
             check_frame(*t, p, spin_rad_s.as_ref().and_then(|s| s.get(i)))
@@ -105,7 +107,10 @@ impl Track {
             if i > 0 && t_s.get(i - 1).is_some_and(|prev| *t <= *prev) {
                 return Err(bad(
                     Some(i),
-                    format!("time {t} s does not increase (frame before at {} s)", t_s[i - 1]),
+                    format!(
+                        "time {t} s does not increase (frame before at {} s)",
+                        t_s[i - 1]
+                    ),
                 ));
             }
         }
@@ -199,7 +204,9 @@ fn check_frame(t: f64, p: &Vec3<f64>, spin: Option<&Vec3<f64>>) -> Result<(), St
         ));
     }
     if let Some(w) = spin
-        && !w.iter().all(|c| c.is_finite() && c.abs() <= MAX_ABS_SPIN_RAD_S)
+        && !w
+            .iter()
+            .all(|c| c.is_finite() && c.abs() <= MAX_ABS_SPIN_RAD_S)
     {
         return Err(format!(
             "spin ({}, {}, {}) rad/s is not finite within ±{MAX_ABS_SPIN_RAD_S}",
@@ -278,7 +285,7 @@ pub(crate) mod test_util {
                 p += v * h;
                 if p.z < 0.02 && v.z < 0.0 {
                     p.z = 0.04 - p.z;
-                    v.z = -0.9 * v.z;
+                    v.z *= -0.9;
                     v.x *= 0.85;
                     v.y *= 0.85;
                 }
@@ -292,7 +299,10 @@ pub(crate) mod test_util {
         let p = Vec3::new(0.0, 1.0, 0.3);
         assert!(Track::new("a", vec![0.0, 0.01], vec![p, p], None).is_ok());
         let e = Track::new("a", vec![0.0, 0.0], vec![p, p], None).unwrap_err();
-        assert!(matches!(e, TrackError::Invalid { frame: Some(1), .. }), "{e}");
+        assert!(
+            matches!(e, TrackError::Invalid { frame: Some(1), .. }),
+            "{e}"
+        );
         assert!(Track::new("", vec![0.0], vec![p], None).is_err());
         assert!(Track::new("a", vec![], vec![], None).is_err());
         assert!(Track::new("a", vec![0.0], vec![p, p], None).is_err());
@@ -311,7 +321,13 @@ pub(crate) mod test_util {
     fn load_dispatches_by_extension() {
         let dir = std::env::temp_dir().join(format!("pp-tracks-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let tr = bouncing_track("s1", Vec3::new(0.1, 1.2, 0.3), Vec3::new(0.0, -5.0, 1.0), 30, 0.008);
+        let tr = bouncing_track(
+            "s1",
+            Vec3::new(0.1, 1.2, 0.3),
+            Vec3::new(0.0, -5.0, 1.0),
+            30,
+            0.008,
+        );
         for name in ["a.csv", "a.json"] {
             let path = dir.join(name);
             save_tracks(&path, std::slice::from_ref(&tr)).unwrap();

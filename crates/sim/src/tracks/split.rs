@@ -336,11 +336,7 @@ pub fn crossing_z(tr: &Track, z_m: f64, after_t_s: f64, rising: bool) -> Option<
 
 /// The flights under `transform`, then turned by 180° about z where `turn` says; the
 /// bounces are measured again in the new frame.
-pub fn apply_to_flights(
-    flights: &[Flight],
-    transform: &RigidTransform,
-    turn: Turn,
-) -> Vec<Flight> {
+pub fn apply_to_flights(flights: &[Flight], transform: &RigidTransform, turn: Turn) -> Vec<Flight> {
     flights
         .iter()
         .map(|f| {
@@ -375,10 +371,28 @@ mod tests {
 
     /// Two flights joined at a paddle contact (vy reversed), then a gap and a third.
     fn rally() -> Track {
-        let a = bouncing_track("r", Vec3::new(0.1, 1.3, 0.3), Vec3::new(-0.2, -5.0, 1.0), 60, 0.008);
+        let a = bouncing_track(
+            "r",
+            Vec3::new(0.1, 1.3, 0.3),
+            Vec3::new(-0.2, -5.0, 1.0),
+            60,
+            0.008,
+        );
         let last = *a.pos_m().last().unwrap();
-        let b = bouncing_track("r", last + Vec3::new(0.0, 0.03, 0.0), Vec3::new(0.3, 6.0, 0.5), 50, 0.008);
-        let c = bouncing_track("r", Vec3::new(0.0, 1.2, 0.3), Vec3::new(0.0, -6.0, 0.8), 60, 0.008);
+        let b = bouncing_track(
+            "r",
+            last + Vec3::new(0.0, 0.03, 0.0),
+            Vec3::new(0.3, 6.0, 0.5),
+            50,
+            0.008,
+        );
+        let c = bouncing_track(
+            "r",
+            Vec3::new(0.0, 1.2, 0.3),
+            Vec3::new(0.0, -6.0, 0.8),
+            60,
+            0.008,
+        );
         let mut t = a.t_s().to_vec();
         let t_end = *t.last().unwrap();
         t.extend(b.t_s().iter().map(|x| x - 1.0 + t_end + 0.008));
@@ -406,33 +420,61 @@ mod tests {
         for f in &s.flights {
             let p = f.track.pos_m();
             let dir = (p.last().unwrap().y - p[0].y).signum();
-            assert!(p.windows(2).all(|w| (w[1].y - w[0].y) * dir > 0.0), "{}", f.track.id());
+            assert!(
+                p.windows(2).all(|w| (w[1].y - w[0].y) * dir > 0.0),
+                "{}",
+                f.track.id()
+            );
         }
         // Each flight has its one table bounce.
         for f in &s.flights {
             assert_eq!(f.bounces.len(), 1, "{}: {:?}", f.track.id(), f.bounces);
         }
         // One flight alone keeps its id; too short a piece is dropped and counted.
-        let one = bouncing_track("solo", Vec3::new(0.0, 1.2, 0.3), Vec3::new(0.0, -5.0, 1.0), 60, 0.008);
-        let s = split_flights(&[one.clone()], &SplitOptions::default());
+        let one = bouncing_track(
+            "solo",
+            Vec3::new(0.0, 1.2, 0.3),
+            Vec3::new(0.0, -5.0, 1.0),
+            60,
+            0.008,
+        );
+        let s = split_flights(std::slice::from_ref(&one), &SplitOptions::default());
         assert_eq!(s.flights[0].track.id(), "solo");
         let short = one.slice("tiny", 0..5).unwrap();
         let s = split_flights(&[short], &SplitOptions::default());
-        assert_eq!((s.flights.len(), s.dropped_short, s.dropped_frames), (0, 1, 5));
+        assert_eq!(
+            (s.flights.len(), s.dropped_short, s.dropped_frames),
+            (0, 1, 5)
+        );
     }
 
     #[test]
     fn bounce_is_measured_between_frames() {
-        let tr = bouncing_track("b", Vec3::new(0.0, 1.2, 0.3), Vec3::new(0.1, -5.0, 0.5), 70, 0.008);
+        let tr = bouncing_track(
+            "b",
+            Vec3::new(0.0, 1.2, 0.3),
+            Vec3::new(0.1, -5.0, 0.5),
+            70,
+            0.008,
+        );
         let s = split_flights(std::slice::from_ref(&tr), &SplitOptions::default());
         let b = s.flights[0].bounces[0];
         assert!(b.refined);
         // The truth: the parabola from z0 = 0.3 with vz0 = 0.5 reaches z = 0.02 at
         let g = 9.81;
         let tau = (0.5 + (0.25 + 2.0 * g * 0.28f64).sqrt()) / g;
-        assert!((b.t_s - (1.0 + tau)).abs() < 2e-4, "{} vs {}", b.t_s, 1.0 + tau);
+        assert!(
+            (b.t_s - (1.0 + tau)).abs() < 2e-4,
+            "{} vs {}",
+            b.t_s,
+            1.0 + tau
+        );
         assert!((b.pos_m.z - 0.02).abs() < 1e-3, "{}", b.pos_m.z);
-        assert!((b.pos_m.y - (1.2 - 5.0 * tau)).abs() < 2e-3, "{}", b.pos_m.y);
+        assert!(
+            (b.pos_m.y - (1.2 - 5.0 * tau)).abs() < 2e-3,
+            "{}",
+            b.pos_m.y
+        );
         assert!((b.vel_before_m_s.y + 5.0).abs() < 0.05 && (b.vel_after_m_s.y + 4.25).abs() < 0.05);
         assert!(b.vel_before_m_s.z < -2.0 && b.vel_after_m_s.z > 2.0);
         // The crossing of z = 0.25 after the bounce, against the parabola after it.
@@ -450,7 +492,10 @@ mod tests {
         let s = split_flights(std::slice::from_ref(&r), &SplitOptions::default());
         let up = RigidTransform::from_offset(Vec3::new(0.0, 0.0, 0.01));
         let f = apply_to_flights(&s.flights, &up, Turn::Auto);
-        assert_eq!(f.iter().map(|f| f.turned).collect::<Vec<_>>(), [false, true, false]);
+        assert_eq!(
+            f.iter().map(|f| f.turned).collect::<Vec<_>>(),
+            [false, true, false]
+        );
         for f in &f {
             let p = f.track.pos_m();
             assert!(p.last().unwrap().y < p[0].y);

@@ -130,14 +130,22 @@ mod tests {
 
     #[test]
     fn measures_rate_gaps_and_noise() {
-        let clean = bouncing_track("n", Vec3::new(0.0, 1.3, 0.3), Vec3::new(0.2, -5.0, 0.8), 90, 0.008);
+        let clean = bouncing_track(
+            "n",
+            Vec3::new(0.0, 1.3, 0.3),
+            Vec3::new(0.2, -5.0, 0.8),
+            90,
+            0.008,
+        );
         // Deterministic noise of known σ: a fixed pseudo-random sequence, then drop frames.
         let sigma = 0.002;
         let mut state = 12345u64;
         let mut normal = || {
             // Box–Muller on a 64-bit LCG.
             let mut u = || {
-                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
                 ((state >> 11) as f64 + 0.5) / (1u64 << 53) as f64
             };
             let (a, b) = (u(), u());
@@ -156,12 +164,19 @@ mod tests {
         let s = split_flights(&[noisy], &SplitOptions::default());
         assert_eq!(s.flights.len(), 1);
         let st = track_stats(&s.flights[0], &StatsOptions::default());
-        assert_eq!((st.frames, st.gaps, st.missing_frames, st.bounces), (87, 2, 3, 1));
+        assert_eq!(
+            (st.frames, st.gaps, st.missing_frames, st.bounces),
+            (87, 2, 3, 1)
+        );
         assert!((st.rate_hz - 125.0).abs() < 1e-6, "{}", st.rate_hz);
         assert!((st.max_gap_s - 0.024).abs() < 1e-9);
         for k in 0..3 {
             let e = st.noise_m[k] / sigma;
-            assert!((0.8..1.2).contains(&e), "axis {k}: {} mm", st.noise_m[k] * 1e3);
+            assert!(
+                (0.8..1.2).contains(&e),
+                "axis {k}: {} mm",
+                st.noise_m[k] * 1e3
+            );
         }
         // Noise-free frames: no noise (the bounce's kink is kept out of the fits).
         let s = split_flights(&[clean], &SplitOptions::default());

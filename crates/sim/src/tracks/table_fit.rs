@@ -59,7 +59,9 @@ fn plane(points: &[Vec3<f64>], tilt: bool) -> Option<(f64, f64, f64)> {
         v += x * p.z;
     }
     let c = m.try_inverse()? * v;
-    c.iter().all(|c| c.is_finite()).then_some((c[0], c[1], c[2]))
+    c.iter()
+        .all(|c| c.is_finite())
+        .then_some((c[0], c[1], c[2]))
 }
 
 fn spread(points: &[Vec3<f64>], k: usize) -> f64 {
@@ -113,25 +115,37 @@ pub fn fit_table(flights: &[Flight], radius_m: f64) -> Result<TableFit, TrackErr
         let mut abs: Vec<f64> = all.iter().map(|p| res(p, current.0).abs()).collect();
         let mad = median(&mut abs).unwrap_or(0.0);
         let limit = (3.5 * 1.4826 * mad).max(0.005);
-        let next: Vec<bool> = all.iter().map(|p| res(p, current.0).abs() <= limit).collect();
+        let next: Vec<bool> = all
+            .iter()
+            .map(|p| res(p, current.0).abs() <= limit)
+            .collect();
         if !next.iter().any(|k| *k) {
             break;
         }
         let stable = next == keep;
         keep = next;
-        let kept: Vec<Vec3<f64>> = all.iter().zip(&keep).filter(|(_, k)| **k).map(|(p, _)| *p).collect();
+        let kept: Vec<Vec3<f64>> = all
+            .iter()
+            .zip(&keep)
+            .filter(|(_, k)| **k)
+            .map(|(p, _)| *p)
+            .collect();
         current = fit(&kept).ok_or_else(|| TrackError::TableFit("singular fit".into()))?;
         if stable {
             break;
         }
     }
-    let kept: Vec<Vec3<f64>> = all.iter().zip(&keep).filter(|(_, k)| **k).map(|(p, _)| *p).collect();
+    let kept: Vec<Vec3<f64>> = all
+        .iter()
+        .zip(&keep)
+        .filter(|(_, k)| **k)
+        .map(|(p, _)| *p)
+        .collect();
     let ((a, b, c), tilt) = current;
-    let rms = (kept.iter().map(|p| res(p, (a, b, c)).powi(2)).sum::<f64>() / kept.len() as f64)
-        .sqrt();
+    let rms =
+        (kept.iter().map(|p| res(p, (a, b, c)).powi(2)).sum::<f64>() / kept.len() as f64).sqrt();
     let normal = Vec3::new(-b, -c, 1.0).normalize();
-    let rot = Rotation3::rotation_between(&normal, &Vec3::z())
-        .unwrap_or_else(Rotation3::identity);
+    let rot = Rotation3::rotation_between(&normal, &Vec3::z()).unwrap_or_else(Rotation3::identity);
     let p0 = Vec3::new(0.0, 0.0, a);
     let offset = -(rot * p0) + Vec3::new(0.0, 0.0, radius_m);
     let transform = RigidTransform::new(*rot.matrix(), offset)?;
@@ -164,11 +178,24 @@ mod tests {
             let vx = if i % 2 == 0 { 0.3 } else { -0.4 };
             let vy = -4.0 - 0.25 * (i % 5) as f64;
             let n = 60 + (i % 4) * 10;
-            tracks.push(bouncing_track(&format!("f{i}"), Vec3::new(x0, 1.5 - 0.08 * i as f64, 0.3), Vec3::new(vx, vy, 0.2 + 0.1 * (i % 3) as f64), n, 0.008));
+            tracks.push(bouncing_track(
+                &format!("f{i}"),
+                Vec3::new(x0, 1.5 - 0.08 * i as f64, 0.3),
+                Vec3::new(vx, vy, 0.2 + 0.1 * (i % 3) as f64),
+                n,
+                0.008,
+            ));
         }
         let tilt = RigidTransform::from_axis_angle(Vec3::x(), 0.8f64.to_radians(), Vec3::zeros())
             .unwrap()
-            .then(&RigidTransform::from_axis_angle(Vec3::y(), 0.5f64.to_radians(), Vec3::new(0.0, 0.0, 0.037)).unwrap());
+            .then(
+                &RigidTransform::from_axis_angle(
+                    Vec3::y(),
+                    0.5f64.to_radians(),
+                    Vec3::new(0.0, 0.0, 0.037),
+                )
+                .unwrap(),
+            );
         let recorded: Vec<_> = tracks.iter().map(|t| t.transformed(&tilt)).collect();
         let split = split_flights(&recorded, &SplitOptions::default());
         assert_eq!(split.flights.len(), 12);
@@ -179,21 +206,35 @@ mod tests {
             let n = tilt.rotate(&Vec3::z());
             n.z.acos().to_degrees()
         };
-        assert!((fit.tilt_deg - want_tilt).abs() < 0.05, "{} vs {want_tilt}", fit.tilt_deg);
+        assert!(
+            (fit.tilt_deg - want_tilt).abs() < 0.05,
+            "{} vs {want_tilt}",
+            fit.tilt_deg
+        );
         assert!((fit.height_m - 0.037).abs() < 1e-3, "{}", fit.height_m);
         assert!(fit.rms_residual_m < 1e-3);
         // Applied: every bounce centre at z = r, every frame back within 1 mm of the truth.
         let fixed = apply_to_flights(&split.flights, &fit.transform, Turn::Never);
         for (f, truth) in fixed.iter().zip(&tracks) {
-            assert!((f.bounces[0].pos_m.z - 0.02).abs() < 1e-3, "{:?}", f.bounces[0]);
+            assert!(
+                (f.bounces[0].pos_m.z - 0.02).abs() < 1e-3,
+                "{:?}",
+                f.bounces[0]
+            );
             for (a, b) in f.track.pos_m().iter().zip(truth.pos_m()) {
                 assert!((a.z - b.z).abs() < 1e-3, "{a} vs {b}");
             }
         }
         // A floor bounce among them is dropped, not fitted.
-        let floor = bouncing_track("floor", Vec3::new(0.0, 1.3, 0.3), Vec3::new(0.0, -4.0, 0.3), 60, 0.008)
-            .transformed(&RigidTransform::from_offset(Vec3::new(0.0, 0.0, -0.3)))
-            .transformed(&tilt);
+        let floor = bouncing_track(
+            "floor",
+            Vec3::new(0.0, 1.3, 0.3),
+            Vec3::new(0.0, -4.0, 0.3),
+            60,
+            0.008,
+        )
+        .transformed(&RigidTransform::from_offset(Vec3::new(0.0, 0.0, -0.3)))
+        .transformed(&tilt);
         let mut with_floor = split.flights.clone();
         with_floor.extend(split_flights(&[floor], &SplitOptions::default()).flights);
         let f2 = fit_table(&with_floor, 0.02).unwrap();

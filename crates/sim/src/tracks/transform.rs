@@ -44,9 +44,13 @@ impl RigidTransform {
         if !rotation.iter().chain(offset.iter()).all(|v| v.is_finite()) {
             return Err(bad("non-finite rotation or offset"));
         }
-        let orth = (rotation.transpose() * rotation - Matrix3::identity()).abs().max();
+        let orth = (rotation.transpose() * rotation - Matrix3::identity())
+            .abs()
+            .max();
         if orth > ROTATION_TOL || (rotation.determinant() - 1.0).abs() > ROTATION_TOL {
-            return Err(bad("the rotation matrix is not orthonormal with determinant +1"));
+            return Err(bad(
+                "the rotation matrix is not orthonormal with determinant +1",
+            ));
         }
         Ok(Self { rotation, offset })
     }

@@ -1,0 +1,80 @@
+"""`python -m pingpong eval-prediction` on the committed real flights, and its argument checks.
+
+The bounds are the numbers measured with the estimator of 2026-12-21 (docs/real-flights.md)
+plus a margin; they are upper bounds on errors and counts, so a better estimator passes them.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from pingpong.__main__ import main
+
+REPO = Path(__file__).resolve().parents[2]
+REAL = REPO / "data" / "real-flights-125hz" / "trajectories.csv"
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def _exit_code(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:
+    with pytest.raises(SystemExit) as e:
+        main(argv)
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    return int(e.value.code or 0), err
+
+
+def test_eval_prediction_on_the_real_flights(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out, png = tmp_path / "real.json", tmp_path / "real.png"
+    argv = ["eval-prediction", "--tracks", str(REAL), "--fit-table", "--observe-frames", "20", "--json", str(out), "--plot", str(png)]
+    assert main(argv) == 0
+    text = capsys.readouterr().out
+    assert "table fit: top at" in text and "Physics-only" in text and "pingpong" in text
+    s = json.loads(out.read_text())
+    # Facts of the data set: 100 flights, 92 with a bounce and a rising crossing of 0.25 m.
+    assert s["flights"] == 100 and s["scored"] == 92
+    assert s["table_fit"]["bounces_used"] >= 90
+    # Measured 14.9, 41.2 / 22.0 / 16.0 mm, 6.0 ms at 150 ms (docs/real-flights.md).
+    assert s["bounce_pos_err_mm_median"] <= 20.0
+    assert s["crossing_pos_err_mm_median_300"] <= 50.0
+    assert s["crossing_pos_err_mm_median_150"] <= 30.0
+    assert s["crossing_pos_err_mm_median_50"] <= 22.0
+    assert s["crossing_time_err_ms_median_150"] <= 9.0
+    assert s["crossing_scored_150"] >= 85
+    # Through the real bounce: measured 68 re-initialisations of 99 and 10 lost bounces.
+    assert s["flights_with_bounce"] == 99
+    assert s["reinit_after_bounce"] <= 80 and s["lost_bounces"] <= 15
+    # The paper's table, on the 92 shots all its predictors scored.
+    t = s["paper_table"]
+    assert t["shots_paper_scored"] == 92
+    rows = t["rows"]
+    assert rows["Physics-only"]["shots"] == rows["pingpong"]["shots"] == 92 - t["pingpong_unscored"]
+    assert rows["pingpong"]["median"] <= 95.0
+    assert rows["pingpong"]["median"] < rows["Physics-only"]["median"]
+    per = [json.loads(line) for line in out.with_suffix(".flights.jsonl").read_text().splitlines()]
+    assert len(per) == 100 and all(r["track_id"].startswith("shot_") for r in per)
+    assert png.read_bytes()[:8] == PNG
+
+
+def test_eval_prediction_refuses_bad_arguments(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bad = tmp_path / "bad.csv"
+    bad.write_text("shot_id,t_s,x_mm,y_mm,z_mm\na,1.0,0,1000,300\na,0.9,0,960,310\n")
+    for argv, msg in (
+        ([], "--tracks"),
+        (["--tracks", str(tmp_path / "none.csv")], "no such file"),
+        (["--tracks", str(bad)], "line 3"),
+        (["--tracks", str(REAL), "--horizons-ms", "300,abc"], "not a number"),
+        (["--tracks", str(REAL), "--horizons-ms", "300,0"], "(0, 2000]"),
+        (["--tracks", str(REAL), "--horizons-ms", "150,150"], "twice"),
+        (["--tracks", str(REAL), "--horizons-ms", ""], "horizons"),
+        (["--tracks", str(REAL), "--plane-z", "5"], "[0.03, 2]"),
+        (["--tracks", str(REAL), "--plane-z", "nan"], "finite"),
+        (["--tracks", str(REAL), "--observe-frames", "0"], "> 0"),
+        (["--tracks", str(REAL), "--turn", "left"], "invalid choice"),
+        (["--tracks", str(REAL), "--bounce-lead-ms", "-5"], "(0, 2000]"),
+    ):
+        code, err = _exit_code(["eval-prediction", *argv], capsys)
+        assert code == 2, argv
+        assert msg in err, (argv, err)
