@@ -1,6 +1,6 @@
 """`python -m pingpong eval-prediction` on the committed real flights, and its argument checks.
 
-The bounds are the numbers measured with the estimator of 2026-12-21 (docs/real-flights.md)
+The bounds are the numbers measured with the estimators of 2026-12-21 (docs/real-flights.md)
 plus a margin; they are upper bounds on errors and counts, so a better estimator passes them.
 """
 
@@ -36,14 +36,14 @@ def test_eval_prediction_on_the_real_flights(tmp_path: Path, capsys: pytest.Capt
     # Facts of the data set: 100 flights, 92 with a bounce and a rising crossing of 0.25 m.
     assert s["flights"] == 100 and s["scored"] == 92
     assert s["table_fit"]["bounces_used"] >= 90
-    # Measured 14.9, 41.2 / 22.0 / 16.0 mm, 6.0 ms at 150 ms (docs/real-flights.md).
+    # Measured at 9e02e8f: 14.5, 42.5 / 21.9 / 16.2 mm, 5.5 ms at 150 ms (docs/real-flights.md).
     assert s["bounce_pos_err_mm_median"] <= 20.0
     assert s["crossing_pos_err_mm_median_300"] <= 50.0
     assert s["crossing_pos_err_mm_median_150"] <= 30.0
     assert s["crossing_pos_err_mm_median_50"] <= 22.0
     assert s["crossing_time_err_ms_median_150"] <= 9.0
     assert s["crossing_scored_150"] >= 85
-    # Through the real bounce: measured 68 re-initialisations of 99 and 10 lost bounces.
+    # Through the real bounce: measured 45 re-initialisations of 99 and 5 lost bounces (68 and 10 before).
     assert s["flights_with_bounce"] == 99
     assert s["reinit_after_bounce"] <= 80 and s["lost_bounces"] <= 15
     # The paper's table, on the 92 shots all its predictors scored.
