@@ -62,7 +62,8 @@ class Track:
 class Bounce:
     """A table bounce measured in a flight: the frame with the lowest z, and the touch time and
     ball centre where the quadratic fits of the frames before and after it meet (``refined``;
-    else the frame itself), with the fitted velocities just before and after."""
+    else the frame itself), with the velocities just before and after from gravity-constrained
+    fits of up to 8 frames on each side (drag neglected)."""
 
     frame: int
     t_s: float

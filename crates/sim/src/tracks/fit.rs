@@ -43,11 +43,6 @@ impl Quadratic {
         let tau = t - self.t0;
         self.c[0] + tau * (self.c[1] + tau * self.c[2])
     }
-
-    /// The slope at `t`.
-    pub fn slope(&self, t: f64) -> f64 {
-        self.c[1] + 2.0 * self.c[2] * (t - self.t0)
-    }
 }
 
 /// Median of finite values (None when empty).

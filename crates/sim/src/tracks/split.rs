@@ -8,11 +8,17 @@
 //! - A **table bounce** is a z minimum inside a flight: z falls into it and rises out of it
 //!   faster than `min_bounce_vz_m_s` (a free flight's z has no minimum, only a maximum).
 //!   Its sub-frame time and point ([`MeasuredBounce`]) are where the quadratic fits of the
-//!   frames before and after the minimum meet.
+//!   frames before and after the minimum meet; its velocities just before and after come
+//!   from gravity-constrained fits (`z + g τ²/2` and x, y linear in τ) of up to
+//!   [`BOUNCE_VEL_FRAMES`] frames on each side.
 
+use pingpong_core::ball::BallParams;
 use pingpong_core::math::Vec3;
 
 use super::fit::Quadratic;
+
+/// Frames on each side of a bounce in the fits of the velocities before and after it.
+pub const BOUNCE_VEL_FRAMES: usize = 8;
 use super::{RigidTransform, Track, Turn};
 
 /// Options of [`split_flights`].
@@ -55,8 +61,10 @@ pub struct MeasuredBounce {
     pub t_s: f64,
     /// Ball centre at the touch, m (the mean of both fits there).
     pub pos_m: Vec3<f64>,
-    /// Ball velocity just before and just after the touch, m/s (from the fits; zero when
-    /// not refined).
+    /// Ball velocity just before and just after the touch, m/s: the slopes at the touch of
+    /// gravity-constrained fits (z + g τ²/2 and x, y linear in τ) of up to
+    /// [`BOUNCE_VEL_FRAMES`] frames on each side (drag is neglected: over 8 frames at 125 Hz
+    /// it biases |v| low by ≈ 0.1 m/s at 6 m/s). Zero when not refined.
     pub vel_before_m_s: Vec3<f64>,
     /// See `vel_before_m_s`.
     pub vel_after_m_s: Vec3<f64>,
@@ -296,15 +304,57 @@ pub fn measured_bounce(tr: &Track, frame: usize, fit_frames: usize) -> MeasuredB
     };
     let tb = t0 + tau;
     let at = |q: &[Quadratic; 3]| Vec3::new(q[0].at(tb), q[1].at(tb), q[2].at(tb));
-    let vel = |q: &[Quadratic; 3]| Vec3::new(q[0].slope(tb), q[1].slope(tb), q[2].slope(tb));
+    let before: Vec<usize> = (0..tr.len()).filter(|i| t[*i] < tb).collect();
+    let before = &before[before.len().saturating_sub(BOUNCE_VEL_FRAMES)..];
+    let after: Vec<usize> = (0..tr.len())
+        .filter(|i| t[*i] > tb)
+        .take(BOUNCE_VEL_FRAMES)
+        .collect();
+    let (Some(vb), Some(va)) = (gravity_slope(tr, before, tb), gravity_slope(tr, &after, tb))
+    else {
+        return raw;
+    };
     MeasuredBounce {
         frame,
         t_s: tb,
         pos_m: 0.5 * (at(&a) + at(&b)),
-        vel_before_m_s: vel(&a),
-        vel_after_m_s: vel(&b),
+        vel_before_m_s: vb,
+        vel_after_m_s: va,
         refined: true,
     }
+}
+
+/// The velocity at `tb` of the frames `idx` of `tr`: least-squares lines in τ = t − tb of
+/// x, y and z + g τ²/2 (at least 2 frames).
+fn gravity_slope(tr: &Track, idx: &[usize], tb: f64) -> Option<Vec3<f64>> {
+    if idx.len() < 2 {
+        return None;
+    }
+    let g = BallParams::<f64>::default().gravity_m_s2;
+    let (t, p) = (tr.t_s(), tr.pos_m());
+    let n = idx.len() as f64;
+    let taus: Vec<f64> = idx.iter().map(|i| t[*i] - tb).collect();
+    let mean_tau = taus.iter().sum::<f64>() / n;
+    let stt: f64 = taus.iter().map(|x| (x - mean_tau).powi(2)).sum();
+    if stt <= 0.0 {
+        return None;
+    }
+    let mut v = Vec3::zeros();
+    for k in 0..3 {
+        let ys: Vec<f64> = idx
+            .iter()
+            .zip(&taus)
+            .map(|(i, tau)| p[*i][k] + if k == 2 { 0.5 * g * tau * tau } else { 0.0 })
+            .collect();
+        let mean_y = ys.iter().sum::<f64>() / n;
+        let sty: f64 = taus
+            .iter()
+            .zip(&ys)
+            .map(|(x, y)| (x - mean_tau) * (y - mean_y))
+            .sum();
+        v[k] = sty / stt;
+    }
+    Some(v)
 }
 
 /// The first crossing of `z = z_m` by the measured track after `after_t_s`, rising
@@ -475,8 +525,20 @@ mod tests {
             "{}",
             b.pos_m.y
         );
-        assert!((b.vel_before_m_s.y + 5.0).abs() < 0.05 && (b.vel_after_m_s.y + 4.25).abs() < 0.05);
-        assert!(b.vel_before_m_s.z < -2.0 && b.vel_after_m_s.z > 2.0);
+        // Drag-free flight: the gravity-constrained fits give the velocities exactly.
+        let vz_in = 0.5 - g * tau;
+        let want_before = Vec3::new(0.1, -5.0, vz_in);
+        let want_after = Vec3::new(0.085, -4.25, -0.9 * vz_in);
+        assert!(
+            (b.vel_before_m_s - want_before).norm() < 0.02,
+            "{}",
+            b.vel_before_m_s
+        );
+        assert!(
+            (b.vel_after_m_s - want_after).norm() < 0.02,
+            "{}",
+            b.vel_after_m_s
+        );
         // The crossing of z = 0.25 after the bounce, against the parabola after it.
         let (tc, pc) = crossing_z(&tr, 0.25, b.t_s, true).unwrap();
         assert!((pc.z - 0.25).abs() < 1e-12 && tc > b.t_s);
