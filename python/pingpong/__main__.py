@@ -145,7 +145,7 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument("--limit", type=_positive_int, default=None, help="use the first N states (default: all)")
     t.add_argument("--strategy", choices=("fuzzy", "fixed-height", "virtual-plane"), default=None, help="strike strategy (default: [strategy] name, fuzzy)")
     t.add_argument("--seed", type=_seed, default=None, help="the run's seed (default: [sim] seed, 0)")
-    t.add_argument("--noise-mm", type=_noise, default=None, help="camera noise sigma per axis, mm, in [0, 500] (default: [sim] noise_mm, 2)")
+    t.add_argument("--noise-mm", type=_noise, default=None, help="camera noise sigma per axis, mm, in [0, 500] (default: [vision] noise_mm, 2)")
     t.add_argument("--json", type=Path, default=None, metavar="OUT", help="write the summary and per-trial arrays to OUT")
     t.add_argument("--config", type=_existing_file, default=None, help="TOML configuration (docs/config.md)")
     t.add_argument("--no-progress", action="store_true", help=_NO_PROGRESS_HELP)
@@ -185,9 +185,12 @@ def _load_config(parser: argparse.ArgumentParser, path: Path | None) -> _config.
     if path is None:
         return _config.Config()
     try:
-        return _config.load(path)
+        cfg = _config.load(path)
     except (OSError, ValueError) as e:
         parser.error(f"--config: {e}")
+    if keys := cfg.not_passed_by_python():
+        parser.error(f"--config: {path}: {', '.join(keys)}: not run by python -m pingpong (use pingpong-sim --config)")
+    return cfg
 
 
 def _states(parser: argparse.ArgumentParser, path: Path | None) -> tuple[Path, np.ndarray]:
@@ -240,11 +243,11 @@ def _trials(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         states = states[: args.limit]
     strategy: StrategyName = args.strategy or cfg.strategy.name
     seed = cfg.sim.seed if args.seed is None else args.seed
-    noise = cfg.sim.noise_mm if args.noise_mm is None else args.noise_mm
+    noise = cfg.vision.noise_mm if args.noise_mm is None else args.noise_mm
     try:
         with _progress.bar(len(states), strategy, not args.no_progress, unit="trial") as bar:
             r = run_trials(
-                states, strategy, seed, noise, cfg.sim.drop, cfg.sim.outliers,
+                states, strategy, seed, noise, cfg.vision.drop, cfg.vision.outliers,
                 height_m=cfg.strategy.height_m, plane_y_m=cfg.strategy.plane_y_m,
                 progress=_progress.trial_updater(bar),
             )  # fmt: skip
@@ -257,8 +260,8 @@ def _trials(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
             "states": str(path),
             "target_xy": list(demo.TARGET_XY),
             "options": {
-                "strategy": strategy, "seed": seed, "noise_mm": noise, "drop": cfg.sim.drop,
-                "outliers": cfg.sim.outliers, "height_m": cfg.strategy.height_m, "plane_y_m": cfg.strategy.plane_y_m,
+                "strategy": strategy, "seed": seed, "noise_mm": noise, "drop": cfg.vision.drop,
+                "outliers": cfg.vision.outliers, "height_m": cfg.strategy.height_m, "plane_y_m": cfg.strategy.plane_y_m,
             },
             "summary": r.summary,
             "trials": {
@@ -427,7 +430,7 @@ def main(argv: list[str] | None = None) -> int:
         options = None
         if args.config is not None:
             options = {
-                "noise_mm": cfg.sim.noise_mm, "drop": cfg.sim.drop, "outliers": cfg.sim.outliers,
+                "noise_mm": cfg.vision.noise_mm, "drop": cfg.vision.drop, "outliers": cfg.vision.outliers,
                 "height_m": cfg.strategy.height_m, "plane_y_m": cfg.strategy.plane_y_m,
             }  # fmt: skip
         if args.states is None:

@@ -1,12 +1,23 @@
 """The TOML configuration of ``python -m pingpong demo|trials --config FILE`` (``docs/config.md``).
 
-Three sections, every key optional (missing keys keep the defaults of :mod:`pingpong.sim`)::
+Six sections, every key optional (missing keys keep the defaults of the simulated world and the
+controller)::
 
     [sim]
-    noise_mm = 2.0      # camera noise sigma per axis, mm, in [0, 500]
+    seed = 0            # the run's seed, an integer >= 0
+
+    [vision]            # the camera system
+    model = "isotropic" # isotropic | stereo
+    rate_hz = 100.0     # frame rate, Hz
+    latency_ms = 20.0   # capture-to-delivery latency, ms
+    jitter_ms = 0.05    # sigma of the capture instant about the timestamp, ms
+    noise_mm = 2.0      # isotropic: camera noise sigma per axis, mm, in [0, 500]
     drop = 0.01         # probability of a dropped camera frame, in [0, 1]
     outliers = 0.005    # probability that a delivered frame is an outlier, in [0, 1]
-    seed = 0            # the run's seed, an integer >= 0
+    ...                 # outlier distances, provides_covariance, occlusion, [[vision.cameras]]
+
+    [estimator]         # every field of the core's EstimatorParams
+    [randomise]         # the per-trial physics draws: enabled, scale, the widths
 
     [strategy]
     name = "fuzzy"      # fuzzy | fixed-height | virtual-plane
@@ -16,10 +27,12 @@ Three sections, every key optional (missing keys keep the defaults of :mod:`ping
     [demo]
     limit = 300         # number of real rally states, > 0
 
-``config/default.toml`` in the repository is this file. Unknown sections or keys, wrong types and out-of-range values raise ``ValueError`` naming the
-key (``sim.noise_mm``). The text is parsed and validated by the Rust side
-(``pingpong._core.parse_config``, serde over ``crates/sim/src/run_config.rs``): the same parser
-and checks as ``pingpong-sim --config FILE``; the dataclasses here are the typed view.
+``config/default.toml`` in the repository is this file with every key. Unknown sections or keys,
+wrong types and out-of-range values raise ``ValueError`` naming the key (``vision.noise_mm``).
+The text is parsed and validated by the Rust side (``pingpong._core.parse_config``, serde over
+``crates/sim/src/run_config.rs``): the same parser and checks as ``pingpong-sim --config FILE``;
+the dataclasses here are the typed view (``[estimator]`` and ``[randomise]`` as read-only
+mappings of their keys, so that a key added in Rust needs nothing here).
 """
 
 from __future__ import annotations
@@ -27,9 +40,11 @@ from __future__ import annotations
 import datetime
 import json
 import math
-from dataclasses import asdict, dataclass, field
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any
+from types import MappingProxyType
+from typing import Any, Literal
 
 from pingpong import _core
 from pingpong.sim import (
@@ -44,15 +59,63 @@ from pingpong.sim import (
 #: The demo's default number of states.
 DEFAULT_DEMO_LIMIT = 300
 
+#: The camera models of ``[vision] model``.
+VisionModel = Literal["isotropic", "stereo"]
+
+#: Every section at its defaults, from the Rust parser.
+_DEFAULTS: dict[str, Any] = _core.parse_config("")
+
 
 @dataclass(frozen=True)
 class SimSection:
-    """``[sim]``: the simulated world (``pingpong.sim.run_trials``)."""
+    """``[sim]``: the run's seed."""
 
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class CameraSection:
+    """One ``[[vision.cameras]]`` table: a pinhole camera of the stereo model (frame T, m)."""
+
+    position_m: tuple[float, float, float]
+    look_at_m: tuple[float, float, float]
+    focal_px: float
+    resolution_px: tuple[int, int]
+    pixel_noise_px: float
+    clock_offset_us: float
+    exposure_us: float
+
+    @classmethod
+    def of(cls, d: Mapping[str, Any]) -> CameraSection:
+        """The camera of a parsed table (arrays as tuples)."""
+        values: dict[str, Any] = {f.name: tuple(d[f.name]) if isinstance(d[f.name], list) else d[f.name] for f in fields(cls)}
+        return cls(**values)
+
+
+def _default_cameras() -> tuple[CameraSection, ...]:
+    return tuple(CameraSection.of(c) for c in _DEFAULTS["vision"]["cameras"])
+
+
+@dataclass(frozen=True)
+class VisionSection:
+    """``[vision]``: the camera system (``pingpong.sim.run_trials`` takes noise_mm, drop, outliers)."""
+
+    model: VisionModel = "isotropic"
+    rate_hz: float = 100.0
+    latency_ms: float = 20.0
+    jitter_ms: float = 0.05
     noise_mm: float = DEFAULT_NOISE_MM
     drop: float = DEFAULT_DROP
     outliers: float = DEFAULT_OUTLIERS
-    seed: int = 0
+    outlier_min_m: float = 0.05
+    outlier_max_m: float = 0.5
+    provides_covariance: bool = False
+    occlusion: bool = True
+    cameras: tuple[CameraSection, ...] = field(default_factory=_default_cameras)
+
+
+def _frozen(d: Mapping[str, Any]) -> Mapping[str, Any]:
+    return MappingProxyType(dict(d))
 
 
 @dataclass(frozen=True)
@@ -76,12 +139,41 @@ class Config:
     """A whole configuration; ``Config()`` is the defaults."""
 
     sim: SimSection = field(default_factory=SimSection)
+    vision: VisionSection = field(default_factory=VisionSection)
+    #: ``[estimator]``: every field of the core's ``EstimatorParams``, read-only.
+    estimator: Mapping[str, Any] = field(default_factory=lambda: _frozen(_DEFAULTS["estimator"]))
+    #: ``[randomise]``: enabled, scale and the widths of the physics draws, read-only.
+    randomise: Mapping[str, Any] = field(default_factory=lambda: _frozen(_DEFAULTS["randomise"]))
     strategy: StrategySection = field(default_factory=StrategySection)
     demo: DemoSection = field(default_factory=DemoSection)
 
-    def as_dict(self) -> dict[str, dict[str, Any]]:
-        """The configuration as nested plain dicts (section -> key -> value)."""
-        return asdict(self)
+    def not_passed_by_python(self) -> list[str]:
+        """The keys set away from their defaults that ``pingpong.sim.run_trials`` does not take
+        (it takes ``[vision]`` noise_mm, drop and outliers, ``[sim]`` and ``[strategy]``): the
+        Python CLI refuses them rather than ignore them; ``pingpong-sim`` runs them."""
+        passed = {("vision", "noise_mm"), ("vision", "drop"), ("vision", "outliers")}
+        d, default = self.as_dict(), Config().as_dict()
+        return [
+            f"{section}.{key}"
+            for section in ("vision", "estimator", "randomise")
+            for key, value in d[section].items()
+            if (section, key) not in passed and value != default[section][key]
+        ]
+
+    def as_dict(self) -> dict[str, Any]:
+        """The configuration as nested plain dicts and lists (section -> key -> value), as
+        ``pingpong._core.parse_config`` gives it."""
+
+        def plain(v: Any) -> Any:
+            if isinstance(v, (SimSection, CameraSection, VisionSection, StrategySection, DemoSection)):
+                return {f.name: plain(getattr(v, f.name)) for f in fields(v)}
+            if isinstance(v, Mapping):
+                return {k: plain(x) for k, x in v.items()}
+            if isinstance(v, tuple):
+                return [plain(x) for x in v]
+            return v
+
+        return {f.name: plain(getattr(self, f.name)) for f in fields(self)}
 
 
 def _toml_key(k: Any, where: str) -> str:
@@ -136,14 +228,18 @@ def loads(text: str) -> Config:
     Raises:
         TypeError: ``text`` is not a str.
         ValueError: invalid TOML, an unknown section or key, a wrong type or an out-of-range
-            value; the message names the key (``sim.noise_mm``) or, for invalid TOML, the line.
+            value; the message names the key (``vision.noise_mm``) or, for invalid TOML, the line.
     """
     if not isinstance(text, str):
         raise TypeError(f"text must be a str, not {type(text).__name__}")
     d = _core.parse_config(text)
-    s, t, m = d["sim"], d["strategy"], d["demo"]
+    s, v, t, m = d["sim"], d["vision"], d["strategy"], d["demo"]
+    cameras = tuple(CameraSection.of(c) for c in v["cameras"])
     return Config(
-        sim=SimSection(noise_mm=s["noise_mm"], drop=s["drop"], outliers=s["outliers"], seed=s["seed"]),
+        sim=SimSection(seed=s["seed"]),
+        vision=VisionSection(**{**v, "cameras": cameras}),
+        estimator=_frozen(d["estimator"]),
+        randomise=_frozen(d["randomise"]),
         strategy=StrategySection(name=t["name"], height_m=t["height_m"], plane_y_m=t["plane_y_m"]),
         demo=DemoSection(limit=m["limit"]),
     )

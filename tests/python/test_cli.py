@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -43,7 +44,7 @@ def test_trials_json_and_plot(tmp_path: Path, capsys: pytest.CaptureFixture[str]
 
 def test_trials_config(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     cfg = tmp_path / "c.toml"
-    cfg.write_text('[sim]\nseed = 7\nnoise_mm = 1\n[strategy]\nname = "fixed-height"\nheight_m = 0.25\n')
+    cfg.write_text('[sim]\nseed = 7\n[vision]\nnoise_mm = 1\n[strategy]\nname = "fixed-height"\nheight_m = 0.25\n')
     out = tmp_path / "t.json"
     assert main(["trials", "--limit", "4", "--config", str(cfg), "--json", str(out)]) == 0
     o = json.loads(out.read_text())["options"]
@@ -107,17 +108,17 @@ def test_bad_files_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) ->
     code, err = _exit_code(["trials", "--states", str(bad)], capsys)
     assert code == 2 and "--states" in err
     cfg = tmp_path / "c.toml"
-    cfg.write_text("[sim]\nnosie_mm = 1\n")
+    cfg.write_text("[vision]\nnosie_mm = 1\n")
     code, err = _exit_code(["trials", "--limit", "4", "--config", str(cfg)], capsys)
-    assert code == 2 and "sim.nosie_mm" in err
+    assert code == 2 and "vision.nosie_mm" in err
     code, err = _exit_code(["demo", "--limit", "4", "--config", str(cfg)], capsys)
-    assert code == 2 and "sim.nosie_mm" in err
+    assert code == 2 and "vision.nosie_mm" in err
 
 
 def test_demo_with_config(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
     monkeypatch.chdir(REPO)
     cfg = tmp_path / "c.toml"
-    cfg.write_text("[demo]\nlimit = 4\n[sim]\nseed = 3\nnoise_mm = 1.0\n")
+    cfg.write_text("[demo]\nlimit = 4\n[sim]\nseed = 3\n[vision]\nnoise_mm = 1.0\n")
     assert main(["demo", "--config", str(cfg), "--out", str(tmp_path)]) == 0
     text = capsys.readouterr().out
     assert "4 real rally states" in text and "seed 3" in text
@@ -129,9 +130,19 @@ def test_demo_with_config(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsy
 
 def test_config_defaults_and_values(tmp_path: Path) -> None:
     assert config.loads("") == config.Config()
-    c = config.loads('[sim]\nnoise_mm = 3\ndrop = 0.1\noutliers = 0.0\nseed = 5\n[strategy]\nname = "virtual-plane"\nplane_y_m = 0.4\n[demo]\nlimit = 10\n')
-    assert (c.sim.noise_mm, c.sim.drop, c.sim.outliers, c.sim.seed) == (3.0, 0.1, 0.0, 5)
-    assert isinstance(c.sim.noise_mm, float)
+    c = config.loads(
+        '[sim]\nseed = 5\n[vision]\nnoise_mm = 3\ndrop = 0.1\noutliers = 0.0\nmodel = "stereo"\n'
+        "[[vision.cameras]]\npixel_noise_px = 0.3\n[[vision.cameras]]\nfocal_px = 1000\n"
+        '[estimator]\nmeas_sigma_m = 0.004\n[randomise]\nscale = 2\n[strategy]\nname = "virtual-plane"\nplane_y_m = 0.4\n[demo]\nlimit = 10\n'
+    )
+    assert (c.vision.noise_mm, c.vision.drop, c.vision.outliers, c.sim.seed) == (3.0, 0.1, 0.0, 5)
+    assert isinstance(c.vision.noise_mm, float) and c.vision.model == "stereo"
+    assert [cam.pixel_noise_px for cam in c.vision.cameras] == [0.3, 0.5]
+    assert c.vision.cameras[1].focal_px == 1000.0 and c.vision.cameras[0].resolution_px == (1280, 1024)
+    assert c.estimator["meas_sigma_m"] == 0.004 and c.estimator["gate_chi2"] == 16.27
+    assert c.randomise["scale"] == 2.0
+    with pytest.raises(TypeError):
+        c.estimator["meas_sigma_m"] = 1.0  # type: ignore[index]
     assert (c.strategy.name, c.strategy.height_m, c.strategy.plane_y_m) == ("virtual-plane", 0.22, 0.4)
     assert c.demo.limit == 10 and c.as_dict()["demo"] == {"limit": 10}
     p = tmp_path / "c.toml"
@@ -144,12 +155,17 @@ def test_config_defaults_and_values(tmp_path: Path) -> None:
     [
         ("[sims]\n", "sims"),
         ("[sim]\nnoise = 1\n", "sim.noise"),
-        ("[sim]\nnoise_mm = 'a'\n", "sim.noise_mm"),
-        ("[sim]\nnoise_mm = true\n", "sim.noise_mm"),
-        ("[sim]\nnoise_mm = nan\n", "sim.noise_mm"),
-        ("[sim]\nnoise_mm = 501\n", "sim.noise_mm"),
-        ("[sim]\ndrop = 1.5\n", "sim.drop"),
-        ("[sim]\noutliers = -0.1\n", "sim.outliers"),
+        ("[sim]\nnoise_mm = 1\n", "sim.noise_mm"),
+        ("[vision]\nnoise_mm = 'a'\n", "vision.noise_mm"),
+        ("[vision]\nnoise_mm = true\n", "vision.noise_mm"),
+        ("[vision]\nnoise_mm = nan\n", "vision.noise_mm"),
+        ("[vision]\nnoise_mm = 501\n", "vision.noise_mm"),
+        ("[vision]\ndrop = 1.5\n", "vision.drop"),
+        ("[vision]\noutliers = -0.1\n", "vision.outliers"),
+        ("[vision]\nmodel = 'mono'\n", "vision.model"),
+        ("[[vision.cameras]]\nfocal_px = 1\n[[vision.cameras]]\n", "vision.cameras[0].focal_px"),
+        ("[estimator]\ninit_frames = 2\n", "estimator.init_frames"),
+        ("[randomise]\nscale = -1\n", "randomise.scale"),
         ("[sim]\nseed = 1.0\n", "sim.seed"),
         ("[sim]\nseed = -1\n", "sim.seed"),
         ("[strategy]\nname = 'lob'\n", "strategy.name"),
@@ -163,8 +179,19 @@ def test_config_defaults_and_values(tmp_path: Path) -> None:
     ],
 )
 def test_config_errors_name_the_key(text: str, key: str) -> None:
-    with pytest.raises(ValueError, match=key.replace(".", r"\.")):
+    with pytest.raises(ValueError, match=re.escape(key)):
         config.loads(text)
+
+
+def test_settings_python_does_not_run_are_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert config.Config().not_passed_by_python() == []
+    assert config.loads("[vision]\nnoise_mm = 3\ndrop = 0.2\n").not_passed_by_python() == []
+    c = config.loads('[vision]\nmodel = "stereo"\nlatency_ms = 40\n[randomise]\nscale = 2\n')
+    assert c.not_passed_by_python() == ["vision.model", "vision.latency_ms", "randomise.scale"]
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("[estimator]\ngate_chi2 = 9\n")
+    code, err = _exit_code(["trials", "--limit", "4", "--config", str(cfg)], capsys)
+    assert code == 2 and "estimator.gate_chi2: not run by python -m pingpong" in err
 
 
 def test_config_file_errors(tmp_path: Path) -> None:
@@ -183,11 +210,15 @@ EXAMPLE = REPO / "config" / "default.toml"
 
 def test_the_example_file_is_the_defaults() -> None:
     assert config.load(EXAMPLE) == config.Config()
-    assert config.load(str(EXAMPLE)).as_dict() == {
-        "sim": {"noise_mm": 2.0, "drop": 0.01, "outliers": 0.005, "seed": 0},
-        "strategy": {"name": "fuzzy", "height_m": 0.22, "plane_y_m": 0.2},
-        "demo": {"limit": 300},
-    }
+    d = config.load(str(EXAMPLE)).as_dict()
+    assert list(d) == ["sim", "vision", "estimator", "randomise", "strategy", "demo"]
+    assert d["sim"] == {"seed": 0}
+    v = d["vision"]
+    assert (v["model"], v["noise_mm"], v["drop"], v["outliers"], v["latency_ms"]) == ("isotropic", 2.0, 0.01, 0.005, 20.0)
+    assert len(v["cameras"]) == 2 and v["cameras"][0]["pixel_noise_px"] == 0.5
+    assert d["estimator"]["meas_sigma_m"] == 0.002 and d["randomise"]["scale"] == 1.0
+    assert d["strategy"] == {"name": "fuzzy", "height_m": 0.22, "plane_y_m": 0.2}
+    assert d["demo"] == {"limit": 300}
 
 
 def test_parse_config_is_the_rust_parser() -> None:
@@ -196,12 +227,12 @@ def test_parse_config_is_the_rust_parser() -> None:
     d = _core.parse_config('[sim]\nseed = 18446744073709551615\n[strategy]\nname = "fixed-height"\n')
     assert d["sim"]["seed"] == 2**64 - 1 and d["strategy"]["name"] == "fixed-height"
     assert d == config.loads('[sim]\nseed = 18446744073709551615\n[strategy]\nname = "fixed-height"\n').as_dict()
-    with pytest.raises(ValueError, match=r"unknown key sim\.nosie_mm \(line 2, column 1\); keys of \[sim\] are noise_mm, drop, outliers, seed"):
-        _core.parse_config("[sim]\nnosie_mm = 1\n")
-    with pytest.raises(ValueError, match=r"sim\.drop must be in \[0, 1\], got 1\.5"):
-        _core.parse_config("[sim]\ndrop = 1.5\n")
+    with pytest.raises(ValueError, match=r"unknown key sim\.noise_mm \(line 2, column 1\); keys of \[sim\] are seed"):
+        _core.parse_config("[sim]\nnoise_mm = 1\n")
+    with pytest.raises(ValueError, match=r"vision\.drop must be in \[0, 1\], got 1\.5"):
+        _core.parse_config("[vision]\ndrop = 1.5\n")
     with pytest.raises(ValueError, match=r"invalid TOML \(line 2"):
-        _core.parse_config("[sim]\nnoise_mm = \n")
+        _core.parse_config("[vision]\nnoise_mm = \n")
     with pytest.raises(ValueError, match="invalid TOML"):
         _core.parse_config("[sim]\nseed = 1\nseed = 2\n")  # a key twice
     with pytest.raises(TypeError):
@@ -211,10 +242,10 @@ def test_parse_config_is_the_rust_parser() -> None:
 @pytest.mark.parametrize(
     ("text", "needle"),
     [
-        ("[sim]\nnosie_mm = 1\n", "unknown key sim.nosie_mm"),
-        ("[sim]\nnoise_mm = 'a'\n", "sim.noise_mm must be a number"),
+        ("[vision]\nnosie_mm = 1\n", "unknown key vision.nosie_mm"),
+        ("[vision]\nnoise_mm = 'a'\n", "vision.noise_mm must be a number"),
         ("[sim]\nseed = 1.5\n", "sim.seed must be an integer"),
-        ("[sim]\ndrop = 1.5\n", "sim.drop must be in [0, 1], got 1.5"),
+        ("[vision]\ndrop = 1.5\n", "vision.drop must be in [0, 1], got 1.5"),
         ("[strategy]\nname = 'lob'\n", "strategy.name must be one of fuzzy, fixed-height, virtual-plane"),
         ("[demo]\nlimit = 0\n", "demo.limit must be in [1, 2^64), got 0"),
     ],
@@ -228,22 +259,29 @@ def test_bad_files_name_the_file_and_the_key(tmp_path: Path, text: str, needle: 
 
 
 def test_from_dict_is_checked_like_a_file() -> None:
-    raw = {"sim": {"noise_mm": 3, "seed": 7}, "strategy": {"name": "virtual-plane", "plane_y_m": -0.5}, "demo": {"limit": 5}}
+    raw = {
+        "sim": {"seed": 7},
+        "vision": {"noise_mm": 3, "cameras": [{"focal_px": 800}, {"pixel_noise_px": 1}]},
+        "strategy": {"name": "virtual-plane", "plane_y_m": -0.5},
+        "demo": {"limit": 5},
+    }
     c = config.from_dict(raw)
-    assert (c.sim.noise_mm, c.sim.seed, c.strategy.name, c.strategy.plane_y_m, c.demo.limit) == (3.0, 7, "virtual-plane", -0.5, 5)
+    assert (c.vision.noise_mm, c.sim.seed, c.strategy.name, c.strategy.plane_y_m, c.demo.limit) == (3.0, 7, "virtual-plane", -0.5, 5)
+    assert (c.vision.cameras[0].focal_px, c.vision.cameras[1].pixel_noise_px) == (800.0, 1.0)
     assert config.from_dict({}) == config.Config()
     for bad, key in [
-        ({"sim": {"noise_mm": float("nan")}}, "sim.noise_mm"),
+        ({"vision": {"noise_mm": float("nan")}}, "vision.noise_mm"),
         ({"sim": {"seed": True}}, "sim.seed"),
         ({"sim": {"seed": 2**64}}, "sim.seed"),
-        ({"sim": {"drop": None}}, "sim.drop"),
+        ({"vision": {"drop": None}}, "vision.drop"),
+        ({"vision": {"cameras": [{}]}}, "vision.cameras"),
         ({"sim": None}, "sim"),
         ({"strategy": {"name": ["fuzzy"]}}, "strategy.name"),
         ({"demo": {"limit": "3"}}, "demo.limit"),
         ({"sims": {}}, "sims"),
         ({1: {}}, "keys must be strings"),
     ]:
-        with pytest.raises(ValueError, match=key.replace(".", r"\.")):
+        with pytest.raises(ValueError, match=re.escape(key)):
             config.from_dict(bad)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="must be a table"):
         config.from_dict([("sim", {})])  # type: ignore[arg-type]

@@ -463,7 +463,8 @@ def test_config_loads_random_text_is_a_config_or_a_value_error(text: str) -> Non
         assert isinstance(c, config.Config)
 
 
-KEYS = {"sim": ("noise_mm", "drop", "outliers", "seed"), "strategy": ("name", "height_m", "plane_y_m"), "demo": ("limit",)}
+#: Every key of every section (the Rust parser's), cameras aside.
+KEYS = {section: tuple(k for k in keys if k != "cameras") for section, keys in config.Config().as_dict().items()}
 BAD_CONFIG_VALUES: tuple[Any, ...] = (math.nan, math.inf, -math.inf, -1, -1.5, 1e9, "x", True, [1], {"a": 1}, None, 2**64, 0.5, 0)
 
 
@@ -481,10 +482,14 @@ def test_config_bad_values_name_the_key(section: str, data: st.DataObject, value
     except ValueError as e:
         assert f"{section}.{key}" in str(e), str(e)
         return
-    # Only values in range are accepted, and then read back as given.
+    # Only values of the key's type and in range are accepted, and then read back as given.
     got = c.as_dict()[section][key]
-    assert not isinstance(value, bool) and isinstance(value, (int, float)) and got == value
-    assert (section, key) in {("sim", "seed"), ("sim", "drop"), ("sim", "outliers"), ("sim", "noise_mm"), ("strategy", "plane_y_m"), ("strategy", "height_m")}
+    default = config.Config().as_dict()[section][key]
+    if isinstance(default, bool):
+        assert isinstance(value, bool) and got is value
+    else:
+        assert not isinstance(value, bool) and isinstance(value, (int, float)) and got == value
+        assert isinstance(default, (int, float)), (section, key)
 
 
 @EXAMPLES

@@ -228,15 +228,20 @@ def test_wilson_interval_brackets_the_rate(trials: int, data_: st.DataObject, z:
         assert lo2 <= lo + 1e-12 and hi2 >= hi - 1e-12
 
 
-sim_section = st.fixed_dictionaries(
+sim_section = st.fixed_dictionaries({}, optional={"seed": st.integers(0, 2**64 - 1)})
+vision_section = st.fixed_dictionaries(
     {},
     optional={
+        "model": st.sampled_from(["isotropic", "stereo"]),
         "noise_mm": st.one_of(fl(0.0, 500.0), st.integers(0, 500)),
         "drop": fl(0.0, 1.0),
         "outliers": fl(0.0, 1.0),
-        "seed": st.integers(0, 2**64 - 1),
+        "latency_ms": fl(0.0, 1000.0),
+        "jitter_ms": fl(0.0, 10.0),
+        "provides_covariance": st.booleans(),
     },
 )
+randomise_section = st.fixed_dictionaries({}, optional={"scale": fl(0.0, 4.0), "enabled": st.booleans()})
 strategy_section = st.fixed_dictionaries(
     {},
     optional={
@@ -249,7 +254,18 @@ demo_section = st.fixed_dictionaries({}, optional={"limit": st.integers(1, 2**63
 
 
 @EXAMPLES
-@given(raw=st.fixed_dictionaries({}, optional={"sim": sim_section, "strategy": strategy_section, "demo": demo_section}))
+@given(
+    raw=st.fixed_dictionaries(
+        {},
+        optional={
+            "sim": sim_section,
+            "vision": vision_section,
+            "randomise": randomise_section,
+            "strategy": strategy_section,
+            "demo": demo_section,
+        },
+    )
+)
 def test_valid_configs_read_back_as_given_on_both_sides(raw: dict[str, dict[str, Any]]) -> None:
     c = config.from_dict(raw)
     d = c.as_dict()
@@ -262,7 +278,7 @@ def test_valid_configs_read_back_as_given_on_both_sides(raw: dict[str, dict[str,
     lines = []
     for section, keys in raw.items():
         lines.append(f"[{section}]")
-        lines += [f"{k} = {json.dumps(v) if isinstance(v, str) else repr(v)}" for k, v in keys.items()]
+        lines += [f"{k} = {json.dumps(v) if isinstance(v, (str, bool)) else repr(v)}" for k, v in keys.items()]
     assert _core.parse_config("\n".join(lines) + "\n") == d
     assert config.loads("\n".join(lines) + "\n") == c
 

@@ -407,31 +407,50 @@ impl Default for GantryConfig {
                 wrist(sixty),
             ],
             links: [
-                // X carriage (carries Z, S, P).
+                // X carriage (carries Z, S, P): on the beam, 15 cm behind the paddle.
                 LinkConfig {
                     mass_kg: 2.0,
                     inertia_kg_m2: [0.01, 0.01, 0.01],
+                    occluder: LinkBox {
+                        half_extents_m: [0.08, 0.06, 0.06],
+                        centre_m: [0.0, -0.15, 2.0],
+                    },
                 },
-                // Y: the beam across the table and its two carriages.
+                // Y: the beam across the table, 2 m above it (an overhead frame), and its two
+                // carriages.
                 LinkConfig {
                     mass_kg: 5.0,
                     inertia_kg_m2: [0.5, 0.5, 0.5],
+                    occluder: LinkBox {
+                        half_extents_m: [1.0, 0.04, 0.04],
+                        centre_m: [0.0, -0.15, 2.0],
+                    },
                 },
-                // Z slide.
+                // Z slide: a 4 cm square mast from 5 cm above the paddle's centre up through
+                // the carriage (1.75 m: it reaches the beam at the lowest Z).
                 LinkConfig {
                     mass_kg: 1.0,
                     inertia_kg_m2: [0.005, 0.005, 0.005],
+                    occluder: LinkBox {
+                        half_extents_m: [0.02, 0.02, 0.875],
+                        centre_m: [0.0, -0.15, 0.925],
+                    },
                 },
-                // Wrist yaw body with the pitch stepper.
+                // Wrist yaw body with the pitch stepper (the arm from the slide).
                 LinkConfig {
                     mass_kg: 0.3,
                     inertia_kg_m2: [4e-4, 4e-4, 3e-4],
+                    occluder: LinkBox {
+                        half_extents_m: [0.02, 0.07, 0.02],
+                        centre_m: [0.0, -0.08, 0.0],
+                    },
                 },
                 // The paddle (0.2 kg disc, r = 75 mm): m r²/4 in its plane, m r²/2 about
-                // its normal (local y).
+                // its normal (local y). Its occluder is the disc itself (`PaddleConfig`).
                 LinkConfig {
                     mass_kg: 0.2,
                     inertia_kg_m2: [2.8e-4, 5.6e-4, 2.8e-4],
+                    occluder: LinkBox::NONE,
                 },
             ],
             // The core planner's `DEFAULT_HOME`.
@@ -482,6 +501,7 @@ impl GantryConfig {
             let l = &self.links[a.index()];
             check(l.mass_kg, 1e-3, 100.0, "gantry.links.mass_kg")?;
             check3(&l.inertia_kg_m2, 1e-7, 100.0, "gantry.links.inertia_kg_m2")?;
+            l.occluder.validate()?;
         }
         Ok(())
     }
@@ -495,6 +515,9 @@ pub struct LinkConfig {
     pub mass_kg: f64,
     /// Principal moments of inertia about the link's centre (local x, y, z), kg·m².
     pub inertia_kg_m2: [f64; 3],
+    /// The link's outline for the stereo camera's occlusion test (it has no collider:
+    /// nothing collides with the links).
+    pub occluder: LinkBox,
 }
 
 impl Default for LinkConfig {
@@ -502,7 +525,49 @@ impl Default for LinkConfig {
         Self {
             mass_kg: 1.0,
             inertia_kg_m2: [0.01; 3],
+            occluder: LinkBox::NONE,
         }
+    }
+}
+
+/// A box fixed to a link, in the link's frame (its origin is the joint's anchor: the
+/// paddle's centre for X, Z, S and P, `(0, Y − 1.37, 0)` of frame T for Y; axes of frame T
+/// at S = P = 0), m. Zero half-extents: no box.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LinkBox {
+    /// Half-extents along the link's x, y, z, m.
+    pub half_extents_m: [f64; 3],
+    /// Centre in the link's frame, m.
+    pub centre_m: [f64; 3],
+}
+
+impl LinkBox {
+    /// No box.
+    pub const NONE: LinkBox = LinkBox {
+        half_extents_m: [0.0; 3],
+        centre_m: [0.0; 3],
+    };
+
+    /// `true` when the box has a volume.
+    pub fn is_some(&self) -> bool {
+        self.half_extents_m.iter().all(|&h| h > 0.0)
+    }
+
+    fn validate(&self) -> Result<(), ConfigError> {
+        check3(
+            &self.half_extents_m,
+            0.0,
+            5.0,
+            "gantry.links.occluder.half_extents_m",
+        )?;
+        check3(&self.centre_m, -5.0, 5.0, "gantry.links.occluder.centre_m")
+    }
+}
+
+impl Default for LinkBox {
+    fn default() -> Self {
+        Self::NONE
     }
 }
 
@@ -679,17 +744,42 @@ impl ServoDrive {
     }
 }
 
-/// The stereo camera.
+/// Which camera model turns the true ball into measured positions ([`crate::vision`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum VisionModel {
+    /// Gaussian noise of σ `noise_sigma_m` per axis of frame T on the true centre.
+    #[default]
+    Isotropic,
+    /// Pinhole cameras ([`StereoConfig`]): pixel noise, exposure, per-camera clock
+    /// offsets, field of view and occlusion; the position is triangulated.
+    Stereo,
+}
+
+impl VisionModel {
+    /// The name as written in configurations.
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            VisionModel::Isotropic => "isotropic",
+            VisionModel::Stereo => "stereo",
+        }
+    }
+}
+
+/// The camera system: the frame schedule, faults and latency shared by both models, and
+/// the model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct VisionConfig {
+    /// The camera model.
+    pub model: VisionModel,
     /// Frame period, µs (10 000 = 100 Hz).
     pub period_us: u32,
     /// Time of the first frame after the world's start, µs.
     pub phase_us: u32,
     /// Capture-to-delivery latency, µs.
     pub latency_us: u32,
-    /// Gaussian position noise per axis of frame T, m.
+    /// Isotropic model: Gaussian position noise per axis of frame T, m.
     pub noise_sigma_m: [f64; 3],
     /// Probability that a frame is lost.
     pub drop_probability: f64,
@@ -704,13 +794,20 @@ pub struct VisionConfig {
     pub jitter_sigma_us: f64,
     /// Added to every timestamp: the camera clock's epoch, µs.
     pub clock_offset_us: u64,
-    /// The ball is seen only inside this box of frame T: `[min, max]`, m.
+    /// Isotropic model: the ball is seen only inside this box of frame T: `[min, max]`, m
+    /// (the stereo model sees what its cameras see).
     pub field_of_view_m: [[f64; 3]; 2],
+    /// Every delivered frame carries its measurement covariance (stereo: the
+    /// triangulation's, first order; isotropic: `diag(σ²)` when every σ > 0).
+    pub provides_covariance: bool,
+    /// The stereo model's cameras.
+    pub stereo: StereoConfig,
 }
 
 impl Default for VisionConfig {
     fn default() -> Self {
         Self {
+            model: VisionModel::Isotropic,
             period_us: 10_000,
             phase_us: 0,
             latency_us: 20_000,
@@ -722,6 +819,8 @@ impl Default for VisionConfig {
             jitter_sigma_us: 50.0,
             clock_offset_us: 0,
             field_of_view_m: [[-1.5, -2.6, -0.1], [1.5, 2.6, 2.5]],
+            provides_covariance: false,
+            stereo: StereoConfig::default(),
         }
     }
 }
@@ -766,6 +865,146 @@ impl VisionConfig {
                 "vision.field_of_view_m min >= max",
             ));
         }
+        self.stereo.validate()
+    }
+}
+
+/// The stereo model's rig (`docs/simulator.md`, "The camera").
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct StereoConfig {
+    /// Two or more pinhole cameras.
+    pub cameras: Vec<CameraConfig>,
+    /// A camera whose line of sight to the ball's centre crosses the table top, a gantry
+    /// link's box or the paddle does not see the ball (parry ray casts).
+    pub occlusion: bool,
+}
+
+/// How much of the ball's path the world keeps for the stereo cameras' exposures, µs:
+/// more than the longest reach of an exposure from its frame's exposure instant (clock
+/// offset ≤ 5 ms plus half an exposure ≤ 2.5 ms) and a world step.
+pub const PATH_HISTORY_US: u64 = 20_000;
+
+impl Default for StereoConfig {
+    /// Two cameras 1.03 m behind the robot's end line, 2.5 m above the table, 1.8 m
+    /// apart, both aimed at (0, −0.2, 0.2) of frame T: 2.8 m from the strike region, 3.4 m
+    /// from the table's centre, 4.5 m from the far end. 1280 × 1024 px, f = 900 px
+    /// (71° × 59°: the table, 0.6 m above it and 4 cm beyond its sides are on both images),
+    /// σ 0.5 px, exposure 1 ms, in sync.
+    fn default() -> Self {
+        let cam = |x: f64| CameraConfig {
+            position_m: [x, -2.4, 2.5],
+            look_at_m: [0.0, -0.2, 0.2],
+            focal_px: 900.0,
+            resolution_px: [1280, 1024],
+            pixel_noise_px: 0.5,
+            clock_offset_us: 0.0,
+            exposure_us: 1000.0,
+        };
+        Self {
+            cameras: vec![cam(-0.9), cam(0.9)],
+            occlusion: true,
+        }
+    }
+}
+
+impl StereoConfig {
+    fn validate(&self) -> Result<(), ConfigError> {
+        if !(2..=8).contains(&self.cameras.len()) {
+            return Err(ConfigError::OutOfRange("vision.stereo.cameras (2…8)"));
+        }
+        self.cameras.iter().try_for_each(CameraConfig::validate)
+    }
+}
+
+/// One pinhole camera: no distortion, square pixels, the principal point at the image's
+/// centre, no roll (its image x axis is horizontal).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CameraConfig {
+    /// Optical centre, frame T, m.
+    pub position_m: [f64; 3],
+    /// The point on the optical axis at the image's centre, frame T, m.
+    pub look_at_m: [f64; 3],
+    /// Focal length, px.
+    pub focal_px: f64,
+    /// Image width and height, px.
+    pub resolution_px: [u32; 2],
+    /// Gaussian noise σ of each coordinate of the ball's measured centroid, px.
+    pub pixel_noise_px: f64,
+    /// This camera exposes this long after the frame's exposure instant, µs (a sync
+    /// error between the cameras; the frame keeps the shared timestamp).
+    pub clock_offset_us: f64,
+    /// Exposure time, µs: the measured centroid is the mean of the ball's image over it.
+    pub exposure_us: f64,
+}
+
+impl Default for CameraConfig {
+    fn default() -> Self {
+        StereoConfig::default().cameras[0]
+    }
+}
+
+impl CameraConfig {
+    /// Checks the camera (the error names `vision.stereo.cameras.<field> (range)`).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check3(
+            &self.position_m,
+            -50.0,
+            50.0,
+            "vision.stereo.cameras.position_m (-50…50)",
+        )?;
+        check3(
+            &self.look_at_m,
+            -50.0,
+            50.0,
+            "vision.stereo.cameras.look_at_m (-50…50)",
+        )?;
+        let d: f64 = (0..3)
+            .map(|i| (self.look_at_m[i] - self.position_m[i]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let horizontal =
+            (self.look_at_m[0] - self.position_m[0]).hypot(self.look_at_m[1] - self.position_m[1]);
+        // The image's x axis is horizontal: the optical axis may not be vertical.
+        if d < 0.1 || horizontal < 1e-3 * d {
+            return Err(ConfigError::Inconsistent(
+                "vision.stereo.cameras.look_at_m (at least 0.1 m away, not straight down or up)",
+            ));
+        }
+        check(
+            self.focal_px,
+            10.0,
+            1e5,
+            "vision.stereo.cameras.focal_px (10…100000)",
+        )?;
+        if self
+            .resolution_px
+            .iter()
+            .any(|&r| !(16..=100_000).contains(&r))
+        {
+            return Err(ConfigError::OutOfRange(
+                "vision.stereo.cameras.resolution_px (16…100000)",
+            ));
+        }
+        check(
+            self.pixel_noise_px,
+            0.0,
+            50.0,
+            "vision.stereo.cameras.pixel_noise_px (0…50)",
+        )?;
+        check(
+            self.clock_offset_us,
+            -5000.0,
+            5000.0,
+            "vision.stereo.cameras.clock_offset_us (-5000…5000)",
+        )?;
+        check(
+            self.exposure_us,
+            0.0,
+            5000.0,
+            "vision.stereo.cameras.exposure_us (0…5000)",
+        )?;
         Ok(())
     }
 }

@@ -236,6 +236,8 @@ pub struct Gantry {
     world: PhysicsWorld,
     /// Joint handles in [`Axis`] order.
     joints: [MultibodyJointHandle; 5],
+    /// The links' bodies in [`Axis`] order.
+    bodies: [RigidBodyHandle; 5],
     paddle_body: RigidBodyHandle,
     paddle_shape: Cylinder,
     /// Latest stepper targets (axis units) in [`Axis`] order; `None` for servos.
@@ -335,6 +337,7 @@ impl Gantry {
             dt_s,
             world,
             joints,
+            bodies,
             paddle_body: bodies[Axis::P.index()],
             paddle_shape: Cylinder::new(paddle.half_thickness_m as f32, paddle.radius_m as f32),
             stepper_target: [None; 5],
@@ -425,6 +428,11 @@ impl Gantry {
     /// The paddle's shape (a parry cylinder; local y is its axis, the face normal).
     pub fn paddle_shape(&self) -> &Cylinder {
         &self.paddle_shape
+    }
+
+    /// The pose of the link that `axis` moves, now (its origin is the joint's anchor).
+    pub fn link_pose(&self, axis: Axis) -> Pose {
+        *self.world.bodies[self.bodies[axis.index()]].position()
     }
 
     /// The paddle's pose and velocity now, from rapier.

@@ -1,37 +1,45 @@
 //! The run configuration: the TOML file shared by `pingpong-sim --config FILE` and
-//! `python -m pingpong … --config FILE` (`pingpong._core.parse_config`); `docs/config.md`.
+//! `python -m pingpong … --config FILE` (`pingpong._core.parse_config`); `docs/config.md`,
+//! `config/default.toml` (every key at its default).
 //!
-//! ```toml
-//! [sim]                 # the simulated world
-//! noise_mm = 2.0        # camera noise σ per axis, mm, in [0, 500]
-//! drop = 0.01           # probability that a camera frame is dropped, in [0, 1]
-//! outliers = 0.005      # probability that a delivered frame is an outlier, in [0, 1]
-//! seed = 0              # the run's seed, an integer ≥ 0
+//! Sections: `[sim]` (the seed), `[vision]` (the camera system: model, rate, latency,
+//! jitter, drops, outliers, noise, the stereo cameras as `[[vision.cameras]]`),
+//! `[estimator]` (every field of the core's `EstimatorParams`), `[randomise]` (the
+//! per-trial draws of the truth ball's physics, with a `scale` on every width),
+//! `[strategy]` and `[demo]`.
 //!
-//! [strategy]            # the controller's strike strategy
-//! name = "fuzzy"        # "fuzzy" | "fixed-height" | "virtual-plane"
-//! height_m = 0.22       # the fixed-height plane, m, frame M, in [0.05, 1]
-//! plane_y_m = 0.2       # the virtual plane's Y, m, frame M, in [-1, 3]
-//!
-//! [demo]
-//! limit = 300           # number of real rally states of the Python demo, integer ≥ 1
-//! ```
-//!
-//! Every section and key is optional (missing ones take the defaults above, which are the
+//! Every section and key is optional (missing ones take the defaults, which are the
 //! world's and the controller's); an unknown section or key, a wrong type or an
-//! out-of-range value is a [`RunConfigError`] that names the key (`sim.noise_mm`). This one
-//! parser and its validation serve both the Rust CLI and the Python package.
+//! out-of-range value is a [`RunConfigError`] that names the key (`vision.noise_mm`). This
+//! one parser and its validation serve both the Rust CLI and the Python package.
 
 use serde::{Deserialize, Serialize};
 
+use pingpong_core::control::ControllerConfig;
+use pingpong_core::estimate::{EstimateError, EstimatorParams};
 use pingpong_core::strike::{DEFAULT_STRIKE_HEIGHT_M, Strategy};
 
 use crate::SimConfig;
+use crate::config::{CameraConfig, ConfigError, Randomisation, StereoConfig, VisionModel};
 
-/// Accepted camera noise σ per axis, mm (`sim.noise_mm`).
+/// Accepted isotropic camera noise σ per axis, mm (`vision.noise_mm`).
 pub const NOISE_MM_RANGE: (f64, f64) = (0.0, 500.0);
-/// Accepted probabilities (`sim.drop`, `sim.outliers`).
+/// Accepted probabilities (`vision.drop`, `vision.outliers`).
 pub const PROBABILITY_RANGE: (f64, f64) = (0.0, 1.0);
+/// Accepted frame rates, Hz (`vision.rate_hz`).
+pub const RATE_HZ_RANGE: (f64, f64) = (1.0, 1000.0);
+/// Accepted latencies, ms (`vision.latency_ms`).
+pub const LATENCY_MS_RANGE: (f64, f64) = (0.0, 1000.0);
+/// Accepted timestamp jitter σ, ms (`vision.jitter_ms`).
+pub const JITTER_MS_RANGE: (f64, f64) = (0.0, 10.0);
+/// Accepted outlier distances, m (`vision.outlier_min_m`, `vision.outlier_max_m`).
+pub const OUTLIER_M_RANGE: (f64, f64) = (0.0, 10.0);
+/// Accepted pixel noise σ, px (`vision.cameras[i].pixel_noise_px`, `--pixel-noise`).
+pub const PIXEL_NOISE_PX_RANGE: (f64, f64) = (0.0, 50.0);
+/// Accepted randomisation widths, relative (`randomise.*` and their scaled values).
+pub const WIDTH_RANGE: (f64, f64) = (0.0, 0.9);
+/// Accepted factors on every randomisation width (`randomise.scale`).
+pub const SCALE_RANGE: (f64, f64) = (0.0, 10.0);
 /// Accepted fixed-height planes, m, frame M (`strategy.height_m`).
 pub const HEIGHT_M_RANGE: (f64, f64) = (0.05, 1.0);
 /// Accepted virtual-plane Y, m, frame M (`strategy.plane_y_m`).
@@ -42,8 +50,11 @@ pub const DEFAULT_PLANE_Y_M: f64 = 0.2;
 pub const DEFAULT_DEMO_LIMIT: u64 = 300;
 
 /// The sections and their keys, in file order (for messages and the Python side).
-pub const SECTIONS: [(&str, &[&str]); 3] = [
-    ("sim", &["noise_mm", "drop", "outliers", "seed"]),
+pub const SECTIONS: [(&str, &[&str]); 6] = [
+    ("sim", &["seed"]),
+    ("vision", VisionSection::KEYS),
+    ("estimator", EstimatorSection::KEYS),
+    ("randomise", RandomiseSection::KEYS),
     ("strategy", &["name", "height_m", "plane_y_m"]),
     ("demo", &["limit"]),
 ];
@@ -52,37 +63,263 @@ pub const SECTIONS: [(&str, &[&str]); 3] = [
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RunConfig {
-    /// `[sim]`: the simulated world.
+    /// `[sim]`: the run's seed.
     pub sim: SimSection,
+    /// `[vision]`: the camera system.
+    pub vision: VisionSection,
+    /// `[estimator]`: the controller's ball estimator.
+    pub estimator: EstimatorSection,
+    /// `[randomise]`: the per-trial draws of the truth ball's physics.
+    pub randomise: RandomiseSection,
     /// `[strategy]`: the controller's strike strategy.
     pub strategy: StrategySection,
     /// `[demo]`: the Python demo (the Rust CLI does not use it).
     pub demo: DemoSection,
 }
 
-/// `[sim]`: the simulated camera and the run's seed.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// `[sim]`: the run's seed.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SimSection {
-    /// Camera noise σ per axis, mm, in [0, 500].
-    pub noise_mm: f64,
-    /// Probability that a camera frame is dropped, in [0, 1].
-    pub drop: f64,
-    /// Probability that a delivered frame is an outlier, in [0, 1].
-    pub outliers: f64,
     /// The run's seed (each trial's world is seeded from it and the trial's index).
     pub seed: u64,
 }
 
-impl Default for SimSection {
-    /// The world's camera ([`crate::config::VisionConfig`]) and seed 0.
+/// `[vision]`: the camera system (`crate::config::VisionConfig`, `crate::vision`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VisionSection {
+    /// `"isotropic"` (σ per axis of frame T) or `"stereo"` (the cameras, triangulated).
+    pub model: VisionModel,
+    /// Frame rate, Hz, in [1, 1000] (the period is rounded to the µs).
+    pub rate_hz: f64,
+    /// Capture-to-delivery latency, ms, in [0, 1000] (rounded to the µs).
+    pub latency_ms: f64,
+    /// σ of the true capture instant about the frame's timestamp, ms, in [0, 10] (clipped
+    /// at ±3σ and a quarter period).
+    pub jitter_ms: f64,
+    /// Isotropic model: noise σ per axis, mm, in [0, 500].
+    pub noise_mm: f64,
+    /// Probability that a frame is dropped, in [0, 1].
+    pub drop: f64,
+    /// Probability that a delivered frame is an outlier, in [0, 1].
+    pub outliers: f64,
+    /// An outlier is the truth plus a random direction × U(min, max), m, in [0, 10].
+    pub outlier_min_m: f64,
+    /// See `outlier_min_m`; at least `outlier_min_m`.
+    pub outlier_max_m: f64,
+    /// Every frame carries its measurement covariance (stereo: the triangulation's).
+    pub provides_covariance: bool,
+    /// Stereo: the paddle, the gantry's links and the table hide the ball.
+    pub occlusion: bool,
+    /// Stereo: two to eight cameras (`[[vision.cameras]]`; a missing key of a camera takes
+    /// the first default camera's value).
+    pub cameras: Vec<CameraConfig>,
+}
+
+impl VisionSection {
+    /// The keys, in file order.
+    pub const KEYS: &'static [&'static str] = &[
+        "model",
+        "rate_hz",
+        "latency_ms",
+        "jitter_ms",
+        "noise_mm",
+        "drop",
+        "outliers",
+        "outlier_min_m",
+        "outlier_max_m",
+        "provides_covariance",
+        "occlusion",
+        "cameras",
+    ];
+}
+
+impl Default for VisionSection {
+    /// The world's camera system ([`crate::config::VisionConfig::default`]).
     fn default() -> Self {
         let v = SimConfig::default().vision;
         Self {
+            model: v.model,
+            rate_hz: 1e6 / f64::from(v.period_us),
+            latency_ms: f64::from(v.latency_us) * 1e-3,
+            jitter_ms: v.jitter_sigma_us * 1e-3,
             noise_mm: v.noise_sigma_m[0] * 1e3,
             drop: v.drop_probability,
             outliers: v.outlier_probability,
-            seed: 0,
+            outlier_min_m: v.outlier_min_m,
+            outlier_max_m: v.outlier_max_m,
+            provides_covariance: v.provides_covariance,
+            occlusion: v.stereo.occlusion,
+            cameras: v.stereo.cameras,
+        }
+    }
+}
+
+/// Declares `[estimator]`: one line per field of [`EstimatorParams`] (name, type, what it
+/// takes for messages). The conversions both ways name every field, so a field added to
+/// `EstimatorParams` fails to compile here until its line is added.
+macro_rules! estimator_section {
+    ($($(#[$doc:meta])* $field:ident: $ty:ty => $expected:literal,)*) => {
+        /// `[estimator]`: the controller's ball estimator, every field of the core's
+        /// [`EstimatorParams`] under its own name (`docs/estimation.md`); validated by
+        /// `EstimatorParams::validate`.
+        #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+        #[serde(default, deny_unknown_fields)]
+        pub struct EstimatorSection {
+            $($(#[$doc])* pub $field: $ty,)*
+        }
+
+        impl EstimatorSection {
+            /// The keys, in file order.
+            pub const KEYS: &'static [&'static str] = &[$(stringify!($field)),*];
+
+            /// What each key takes, for messages.
+            fn expected(key: &str) -> Option<&'static str> {
+                match key {
+                    $(stringify!($field) => Some($expected),)*
+                    _ => None,
+                }
+            }
+
+            /// The section of the core's parameters.
+            pub fn from_params(p: &EstimatorParams<f64>) -> Self {
+                let EstimatorParams { $($field),* } = *p;
+                Self { $($field),* }
+            }
+
+            /// The core's parameters of this section.
+            pub fn params(&self) -> EstimatorParams<f64> {
+                EstimatorParams { $($field: self.$field),* }
+            }
+        }
+    };
+}
+
+estimator_section! {
+    /// Measurement σ per coordinate, m.
+    meas_sigma_m: f64 => "a number",
+    /// Timestamp error σ, s.
+    time_jitter_sigma_s: f64 => "a number",
+    /// White acceleration noise PSD, m²/s³.
+    accel_noise_psd: f64 => "a number",
+    /// White spin-rate noise PSD, rad²/s³.
+    spin_noise_psd: f64 => "a number",
+    /// Prior σ of each spin component, rad/s.
+    spin_prior_sigma_rad_s: f64 => "a number",
+    /// Frames of the initial fit.
+    init_frames: u8 => "an integer in [4, 32]",
+    /// Factor on the initial fit's covariance.
+    init_cov_scale: f64 => "a number",
+    /// χ² gate on the NIS (3 degrees of freedom).
+    gate_chi2: f64 => "a number",
+    /// Consecutive rejections that re-initialise.
+    reinit_after: u8 => "an integer in [1, 255]",
+    /// Largest time between frames, s.
+    max_gap_s: f64 => "a number",
+    /// Largest propagation sub-step, s.
+    max_substep_s: f64 => "a number",
+    /// Bounce process noise, position, m.
+    bounce_pos_sigma_m: f64 => "a number",
+    /// Bounce process noise, velocity, m/s.
+    bounce_vel_sigma_m_s: f64 => "a number",
+    /// Bounce process noise, spin, rad/s.
+    bounce_spin_sigma_rad_s: f64 => "a number",
+    /// Usable: accepted frames needed.
+    usable_min_frames: u32 => "an integer in [0, 2^32)",
+    /// Usable: rejections in a row allowed.
+    usable_max_rejections: u32 => "an integer in [0, 2^32)",
+    /// Usable: largest position σ, m.
+    usable_max_pos_sigma_m: f64 => "a number",
+    /// Usable: largest velocity σ, m/s.
+    usable_max_vel_sigma_m_s: f64 => "a number",
+    /// Usable: largest running mean of the NIS.
+    usable_max_nis: f64 => "a number",
+}
+
+impl Default for EstimatorSection {
+    /// The core's defaults.
+    fn default() -> Self {
+        Self::from_params(&EstimatorParams::default())
+    }
+}
+
+/// `[randomise]`: the per-trial uniform draws `nominal · (1 + U(−w, w))` of the truth
+/// ball's physics (`crate::config::Randomisation`); every width is multiplied by `scale`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RandomiseSection {
+    /// Off: every trial flies the nominal physics.
+    pub enabled: bool,
+    /// Factor on every width below, in [0, 10] (each scaled width must stay ≤ 0.9).
+    pub scale: f64,
+    /// Table restitution e, relative half-width in [0, 0.9].
+    pub table_restitution: f64,
+    /// Table friction μ.
+    pub table_friction: f64,
+    /// Quadratic drag k_d.
+    pub drag: f64,
+    /// Magnus coefficient k_m.
+    pub magnus: f64,
+    /// Rubber restitution ε.
+    pub paddle_restitution: f64,
+    /// Rubber friction μ.
+    pub paddle_friction: f64,
+}
+
+impl RandomiseSection {
+    /// The keys, in file order.
+    pub const KEYS: &'static [&'static str] = &[
+        "enabled",
+        "scale",
+        "table_restitution",
+        "table_friction",
+        "drag",
+        "magnus",
+        "paddle_restitution",
+        "paddle_friction",
+    ];
+
+    /// The widths with their keys.
+    fn widths(&self) -> [(f64, &'static str); 6] {
+        [
+            (self.table_restitution, "randomise.table_restitution"),
+            (self.table_friction, "randomise.table_friction"),
+            (self.drag, "randomise.drag"),
+            (self.magnus, "randomise.magnus"),
+            (self.paddle_restitution, "randomise.paddle_restitution"),
+            (self.paddle_friction, "randomise.paddle_friction"),
+        ]
+    }
+
+    /// The world's randomisation: every width times `scale`.
+    pub fn randomisation(&self) -> Randomisation {
+        let k = self.scale;
+        Randomisation {
+            enabled: self.enabled,
+            table_restitution: self.table_restitution * k,
+            table_friction: self.table_friction * k,
+            drag: self.drag * k,
+            magnus: self.magnus * k,
+            paddle_restitution: self.paddle_restitution * k,
+            paddle_friction: self.paddle_friction * k,
+        }
+    }
+}
+
+impl Default for RandomiseSection {
+    /// The world's widths ([`Randomisation::default`]), scale 1.
+    fn default() -> Self {
+        let r = Randomisation::default();
+        Self {
+            enabled: r.enabled,
+            scale: 1.0,
+            table_restitution: r.table_restitution,
+            table_friction: r.table_friction,
+            drag: r.drag,
+            magnus: r.magnus,
+            paddle_restitution: r.paddle_restitution,
+            paddle_friction: r.paddle_friction,
         }
     }
 }
@@ -203,11 +440,19 @@ pub enum RunConfigError {
     /// A number outside its range (NaN and ±inf are outside every range).
     OutOfRange {
         /// `section.key`.
-        key: &'static str,
+        key: String,
         /// The closed range, e.g. "[0, 500]".
         range: &'static str,
         /// The value given.
         value: f64,
+    },
+    /// A value refused by the world's or the estimator's own checks (values that contradict
+    /// each other, a camera that cannot look there, …).
+    Refused {
+        /// `section.key` (`vision.cameras[1].focal_px`, `estimator.init_frames`).
+        key: String,
+        /// Why.
+        message: String,
     },
 }
 
@@ -219,7 +464,9 @@ impl RunConfigError {
             RunConfigError::UnknownKey { key, .. } | RunConfigError::InvalidValue { key, .. } => {
                 Some(key)
             }
-            RunConfigError::OutOfRange { key, .. } => Some(key),
+            RunConfigError::OutOfRange { key, .. } | RunConfigError::Refused { key, .. } => {
+                Some(key)
+            }
         }
     }
 }
@@ -269,19 +516,40 @@ impl core::fmt::Display for RunConfigError {
             RunConfigError::OutOfRange { key, range, value } => {
                 write!(f, "{key} must be in {range}, got {value}")
             }
+            RunConfigError::Refused { key, message } => write!(f, "{key} is refused: {message}"),
         }
     }
 }
 
 impl std::error::Error for RunConfigError {}
 
-/// What each key takes, for messages.
+/// What each key takes, for messages (`vision.cameras[0].focal_px` is a camera's key).
 fn expected_of(key: &str) -> &'static str {
+    if let Some(k) = key.strip_prefix("estimator.")
+        && let Some(e) = EstimatorSection::expected(k)
+    {
+        return e;
+    }
+    let camera = key
+        .strip_prefix("vision.cameras[")
+        .and_then(|k| k.split_once("]."))
+        .map(|(_, field)| field);
+    match camera {
+        Some(f) if f.starts_with("resolution_px") => return "two integers in [16, 100000]",
+        Some(f) if f.starts_with("position_m") || f.starts_with("look_at_m") => {
+            return "three numbers";
+        }
+        Some(_) => return "a number",
+        None => {}
+    }
     match key {
-        "sim" | "strategy" | "demo" => "a table",
+        "sim" | "vision" | "estimator" | "randomise" | "strategy" | "demo" => "a table",
         "sim.seed" => "an integer in [0, 2^64)",
         "demo.limit" => "an integer >= 1",
         "strategy.name" => "one of fuzzy, fixed-height, virtual-plane",
+        "vision.model" => "one of isotropic, stereo",
+        "vision.provides_covariance" | "vision.occlusion" | "randomise.enabled" => "a boolean",
+        k if k.starts_with("vision.cameras") => "an array of camera tables",
         _ => "a number",
     }
 }
@@ -297,7 +565,7 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
 fn check_range(
     x: f64,
     (lo, hi): (f64, f64),
-    key: &'static str,
+    key: &str,
     range: &'static str,
 ) -> Result<(), RunConfigError> {
     // `contains` is false for NaN.
@@ -305,10 +573,40 @@ fn check_range(
         Ok(())
     } else {
         Err(RunConfigError::OutOfRange {
-            key,
+            key: key.to_string(),
             range,
             value: x,
         })
+    }
+}
+
+/// The `[[vision.cameras]]` key of a camera's refusal (`vision.stereo.cameras.focal_px
+/// (10…100000)` of camera `i` → `vision.cameras[i].focal_px`).
+fn camera_error(i: usize, e: ConfigError) -> RunConfigError {
+    let name = match e {
+        ConfigError::NonFinite(n) | ConfigError::OutOfRange(n) | ConfigError::Inconsistent(n) => n,
+    };
+    let field = name
+        .strip_prefix("vision.stereo.cameras.")
+        .and_then(|f| f.split([' ', ':']).next())
+        .unwrap_or("");
+    RunConfigError::Refused {
+        key: format!("vision.cameras[{i}].{field}"),
+        message: e.to_string(),
+    }
+}
+
+/// The `[estimator]` key of the estimator's refusal (`init_frames (4..=32)` →
+/// `estimator.init_frames`).
+fn estimator_error(e: EstimateError) -> RunConfigError {
+    let name = match e {
+        EstimateError::NonFinite(n) | EstimateError::InvalidInput(n) => n,
+        _ => "",
+    };
+    let field = name.split(' ').next().unwrap_or("");
+    RunConfigError::Refused {
+        key: format!("estimator.{field}"),
+        message: e.to_string(),
     }
 }
 
@@ -349,10 +647,63 @@ impl RunConfig {
 
     /// Checks every range; the first bad key is the error.
     pub fn validate(&self) -> Result<(), RunConfigError> {
-        let s = &self.sim;
-        check_range(s.noise_mm, NOISE_MM_RANGE, "sim.noise_mm", "[0, 500]")?;
-        check_range(s.drop, PROBABILITY_RANGE, "sim.drop", "[0, 1]")?;
-        check_range(s.outliers, PROBABILITY_RANGE, "sim.outliers", "[0, 1]")?;
+        let v = &self.vision;
+        check_range(v.rate_hz, RATE_HZ_RANGE, "vision.rate_hz", "[1, 1000]")?;
+        check_range(
+            v.latency_ms,
+            LATENCY_MS_RANGE,
+            "vision.latency_ms",
+            "[0, 1000]",
+        )?;
+        check_range(v.jitter_ms, JITTER_MS_RANGE, "vision.jitter_ms", "[0, 10]")?;
+        check_range(v.noise_mm, NOISE_MM_RANGE, "vision.noise_mm", "[0, 500]")?;
+        check_range(v.drop, PROBABILITY_RANGE, "vision.drop", "[0, 1]")?;
+        check_range(v.outliers, PROBABILITY_RANGE, "vision.outliers", "[0, 1]")?;
+        check_range(
+            v.outlier_min_m,
+            OUTLIER_M_RANGE,
+            "vision.outlier_min_m",
+            "[0, 10]",
+        )?;
+        check_range(
+            v.outlier_max_m,
+            OUTLIER_M_RANGE,
+            "vision.outlier_max_m",
+            "[0, 10]",
+        )?;
+        if v.outlier_max_m < v.outlier_min_m {
+            return Err(RunConfigError::Refused {
+                key: "vision.outlier_max_m".into(),
+                message: format!(
+                    "it must be at least outlier_min_m ({} < {})",
+                    v.outlier_max_m, v.outlier_min_m
+                ),
+            });
+        }
+        if !(2..=8).contains(&v.cameras.len()) {
+            return Err(RunConfigError::Refused {
+                key: "vision.cameras".into(),
+                message: format!("2 to 8 cameras, got {}", v.cameras.len()),
+            });
+        }
+        for (i, c) in v.cameras.iter().enumerate() {
+            c.validate().map_err(|e| camera_error(i, e))?;
+        }
+        self.estimator
+            .params()
+            .validate()
+            .map_err(estimator_error)?;
+        let r = &self.randomise;
+        check_range(r.scale, SCALE_RANGE, "randomise.scale", "[0, 10]")?;
+        for (w, key) in r.widths() {
+            check_range(w, WIDTH_RANGE, key, "[0, 0.9]")?;
+            if w * r.scale > WIDTH_RANGE.1 {
+                return Err(RunConfigError::Refused {
+                    key: "randomise.scale".into(),
+                    message: format!("{key} × scale = {} is above 0.9", w * r.scale),
+                });
+            }
+        }
         let t = &self.strategy;
         check_range(t.height_m, HEIGHT_M_RANGE, "strategy.height_m", "[0.05, 1]")?;
         check_range(
@@ -363,21 +714,52 @@ impl RunConfig {
         )?;
         if self.demo.limit == 0 {
             return Err(RunConfigError::OutOfRange {
-                key: "demo.limit",
+                key: "demo.limit".into(),
                 range: "[1, 2^64)",
                 value: 0.0,
             });
         }
-        Ok(())
+        // The checks above cover what the world checks; a refusal here would be a gap in
+        // them, reported rather than hidden.
+        self.sim_config()
+            .validate()
+            .map_err(|e| RunConfigError::Refused {
+                key: "vision".into(),
+                message: e.to_string(),
+            })
     }
 
-    /// The world's configuration: [`SimConfig::default`] with this file's camera.
+    /// The world's configuration: [`SimConfig::default`] with this file's camera system
+    /// and randomisation.
     pub fn sim_config(&self) -> SimConfig {
         let mut sim = SimConfig::default();
-        sim.vision.noise_sigma_m = [self.sim.noise_mm * 1e-3; 3];
-        sim.vision.drop_probability = self.sim.drop;
-        sim.vision.outlier_probability = self.sim.outliers;
+        let (s, v) = (&self.vision, &mut sim.vision);
+        v.model = s.model;
+        v.period_us = (1e6 / s.rate_hz).round() as u32;
+        v.latency_us = (s.latency_ms * 1e3).round() as u32;
+        v.jitter_sigma_us = s.jitter_ms * 1e3;
+        v.noise_sigma_m = [s.noise_mm * 1e-3; 3];
+        v.drop_probability = s.drop;
+        v.outlier_probability = s.outliers;
+        v.outlier_min_m = s.outlier_min_m;
+        v.outlier_max_m = s.outlier_max_m;
+        v.provides_covariance = s.provides_covariance;
+        v.stereo = StereoConfig {
+            cameras: s.cameras.clone(),
+            occlusion: s.occlusion,
+        };
+        sim.randomise = self.randomise.randomisation();
         sim
+    }
+
+    /// The controller's configuration: [`ControllerConfig::default`] with this file's
+    /// estimator and the strategy named in `[strategy]`.
+    pub fn controller_config(&self) -> ControllerConfig<f64> {
+        ControllerConfig {
+            estimator: self.estimator.params(),
+            strategy: self.strategy(),
+            ..ControllerConfig::default()
+        }
     }
 
     /// The controller's strategy named in `[strategy]`.
@@ -404,24 +786,56 @@ mod tests {
         assert_eq!(RunConfig::from_toml(EXAMPLE), Ok(RunConfig::default()));
         assert_eq!(RunConfig::from_toml(""), Ok(RunConfig::default()));
         let d = RunConfig::default();
-        assert_eq!(d.sim.noise_mm, 2.0);
-        assert_eq!((d.sim.drop, d.sim.outliers, d.sim.seed), (0.01, 0.005, 0));
+        assert_eq!(d.vision.noise_mm, 2.0);
+        assert_eq!(
+            (d.vision.drop, d.vision.outliers, d.sim.seed),
+            (0.01, 0.005, 0)
+        );
+        assert_eq!(
+            (d.vision.rate_hz, d.vision.latency_ms, d.vision.jitter_ms),
+            (100.0, 20.0, 0.05)
+        );
+        assert_eq!(d.vision.model, VisionModel::Isotropic);
+        assert_eq!(d.estimator.params(), EstimatorParams::default());
+        assert_eq!(d.randomise.randomisation(), Randomisation::default());
         assert_eq!(d.strategy.name, StrategyName::Fuzzy);
         assert_eq!((d.strategy.height_m, d.strategy.plane_y_m), (0.22, 0.2));
         assert_eq!(d.demo.limit, 300);
-        // The defaults are the world's: the default file gives the default world.
+        // The defaults are the world's and the controller's: the default file gives the
+        // default world and controller.
         assert_eq!(d.sim_config(), SimConfig::default());
+        assert_eq!(d.controller_config(), ControllerConfig::default());
     }
 
     #[test]
     fn values_are_read_and_round_trip() {
         let c = RunConfig::from_toml(
-            "[sim]\nnoise_mm = 3\ndrop = 0.1\noutliers = 0.0\nseed = 18446744073709551615\n\
+            "[sim]\nseed = 18446744073709551615\n\
+             [vision]\nnoise_mm = 3\ndrop = 0.1\noutliers = 0.0\nmodel = \"stereo\"\n\
+             latency_ms = 40\njitter_ms = 2\nrate_hz = 200\nprovides_covariance = true\n\
+             [[vision.cameras]]\nfocal_px = 1200\npixel_noise_px = 0.8\n\
+             [[vision.cameras]]\nposition_m = [1.0, -2.5, 2.0]\nclock_offset_us = -300\n\
+             [[vision.cameras]]\nposition_m = [0.0, 2.6, 2.5]\n\
+             [estimator]\nmeas_sigma_m = 0.004\ninit_frames = 6\n\
+             [randomise]\nscale = 2\n\
              [strategy]\nname = \"virtual-plane\"\nplane_y_m = -0.5\n[demo]\nlimit = 10\n",
         )
         .expect("valid");
-        assert_eq!(c.sim.noise_mm, 3.0); // an integer is accepted for a number
-        assert_eq!((c.sim.drop, c.sim.outliers), (0.1, 0.0));
+        assert_eq!(c.vision.noise_mm, 3.0); // an integer is accepted for a number
+        assert_eq!((c.vision.drop, c.vision.outliers), (0.1, 0.0));
+        assert_eq!(c.vision.cameras.len(), 3);
+        assert_eq!(c.vision.cameras[0].focal_px, 1200.0);
+        // A camera's missing keys are the first default camera's.
+        assert_eq!(
+            c.vision.cameras[1].look_at_m,
+            CameraConfig::default().look_at_m
+        );
+        assert_eq!(c.estimator.params().meas_sigma_m, 0.004);
+        assert_eq!(c.controller_config().estimator.init_frames, 6);
+        assert_eq!(
+            c.controller_config().strategy,
+            Strategy::VirtualPlane { y_m: -0.5 }
+        );
         assert_eq!(c.sim.seed, u64::MAX);
         assert_eq!(c.strategy.name, StrategyName::VirtualPlane);
         assert_eq!(c.strategy.height_m, DEFAULT_STRIKE_HEIGHT_M);
@@ -431,6 +845,14 @@ mod tests {
         let w = c.sim_config();
         assert_eq!(w.vision.noise_sigma_m, [0.003; 3]);
         assert_eq!(w.vision.drop_probability, 0.1);
+        assert_eq!(w.vision.model, VisionModel::Stereo);
+        assert_eq!((w.vision.period_us, w.vision.latency_us), (5000, 40_000));
+        assert_eq!(w.vision.jitter_sigma_us, 2000.0);
+        assert!(w.vision.provides_covariance);
+        assert_eq!(w.vision.stereo.cameras[1].clock_offset_us, -300.0);
+        let r = Randomisation::default();
+        assert_eq!(w.randomise.drag, 2.0 * r.drag);
+        assert_eq!(w.randomise.paddle_friction, 2.0 * r.paddle_friction);
         assert!(w.validate().is_ok());
         for n in StrategyName::ALL {
             let text = format!("[strategy]\nname = \"{}\"\n", n.as_str());
@@ -440,8 +862,8 @@ mod tests {
 
     #[test]
     fn unknown_keys_are_named() {
-        let e = err("[sim]\nnosie_mm = 1\n");
-        assert_eq!(e.key(), Some("sim.nosie_mm"));
+        let e = err("[vision]\nnosie_mm = 1\n");
+        assert_eq!(e.key(), Some("vision.nosie_mm"));
         assert!(matches!(
             e,
             RunConfigError::UnknownKey {
@@ -451,7 +873,23 @@ mod tests {
         ));
         assert_eq!(
             e.to_string(),
-            "unknown key sim.nosie_mm (line 2, column 1); keys of [sim] are noise_mm, drop, outliers, seed"
+            "unknown key vision.nosie_mm (line 2, column 1); keys of [vision] are model, rate_hz, \
+             latency_ms, jitter_ms, noise_mm, drop, outliers, outlier_min_m, outlier_max_m, \
+             provides_covariance, occlusion, cameras"
+        );
+        // The keys moved to [vision] are unknown in [sim].
+        assert_eq!(err("[sim]\nnoise_mm = 1\n").key(), Some("sim.noise_mm"));
+        assert_eq!(
+            err("[estimator]\nmeas_sigma = 1\n").key(),
+            Some("estimator.meas_sigma")
+        );
+        assert_eq!(
+            err("[randomise]\nscales = 1\n").key(),
+            Some("randomise.scales")
+        );
+        assert_eq!(
+            err("[[vision.cameras]]\nfocal = 1\n").key(),
+            Some("vision.cameras[0].focal")
         );
         let e = err("[sims]\n");
         assert_eq!(e.key(), Some("sims"));
@@ -463,10 +901,24 @@ mod tests {
     #[test]
     fn wrong_types_are_named() {
         for (text, key) in [
-            ("[sim]\nnoise_mm = 'a'\n", "sim.noise_mm"),
-            ("[sim]\nnoise_mm = true\n", "sim.noise_mm"),
-            ("[sim]\ndrop = [0.1]\n", "sim.drop"),
-            ("[sim]\noutliers = 1979-05-27\n", "sim.outliers"),
+            ("[vision]\nnoise_mm = 'a'\n", "vision.noise_mm"),
+            ("[vision]\nnoise_mm = true\n", "vision.noise_mm"),
+            ("[vision]\ndrop = [0.1]\n", "vision.drop"),
+            ("[vision]\noutliers = 1979-05-27\n", "vision.outliers"),
+            ("[vision]\nmodel = 'mono'\n", "vision.model"),
+            ("[vision]\nocclusion = 1\n", "vision.occlusion"),
+            ("[vision]\ncameras = 2\n", "vision.cameras"),
+            (
+                "[[vision.cameras]]\nresolution_px = [1.5, 2]\n",
+                "vision.cameras[0].resolution_px[0]",
+            ),
+            (
+                "[[vision.cameras]]\nposition_m = [1, 2]\n",
+                "vision.cameras[0].position_m",
+            ),
+            ("[estimator]\ninit_frames = 5.0\n", "estimator.init_frames"),
+            ("[estimator]\ngate_chi2 = '9'\n", "estimator.gate_chi2"),
+            ("[randomise]\nenabled = 'yes'\n", "randomise.enabled"),
             ("[sim]\nseed = 1.0\n", "sim.seed"),
             ("[sim]\nseed = -1\n", "sim.seed"),
             ("[strategy]\nname = 'lob'\n", "strategy.name"),
@@ -495,12 +947,18 @@ mod tests {
     #[test]
     fn out_of_range_values_are_named() {
         for (text, key) in [
-            ("[sim]\nnoise_mm = 501\n", "sim.noise_mm"),
-            ("[sim]\nnoise_mm = -0.001\n", "sim.noise_mm"),
-            ("[sim]\nnoise_mm = nan\n", "sim.noise_mm"),
-            ("[sim]\ndrop = 1.5\n", "sim.drop"),
-            ("[sim]\ndrop = inf\n", "sim.drop"),
-            ("[sim]\noutliers = -0.1\n", "sim.outliers"),
+            ("[vision]\nnoise_mm = 501\n", "vision.noise_mm"),
+            ("[vision]\nnoise_mm = -0.001\n", "vision.noise_mm"),
+            ("[vision]\nnoise_mm = nan\n", "vision.noise_mm"),
+            ("[vision]\ndrop = 1.5\n", "vision.drop"),
+            ("[vision]\ndrop = inf\n", "vision.drop"),
+            ("[vision]\noutliers = -0.1\n", "vision.outliers"),
+            ("[vision]\nrate_hz = 0.5\n", "vision.rate_hz"),
+            ("[vision]\nlatency_ms = -1\n", "vision.latency_ms"),
+            ("[vision]\njitter_ms = 11\n", "vision.jitter_ms"),
+            ("[vision]\noutlier_max_m = 11\n", "vision.outlier_max_m"),
+            ("[randomise]\nscale = -1\n", "randomise.scale"),
+            ("[randomise]\ndrag = 0.95\n", "randomise.drag"),
             ("[strategy]\nheight_m = 2\n", "strategy.height_m"),
             ("[strategy]\nheight_m = 0.04\n", "strategy.height_m"),
             ("[strategy]\nplane_y_m = -inf\n", "strategy.plane_y_m"),
@@ -514,19 +972,63 @@ mod tests {
             assert_eq!(e.key(), Some(key), "{text:?}");
         }
         assert_eq!(
-            err("[sim]\ndrop = 1.5\n").to_string(),
-            "sim.drop must be in [0, 1], got 1.5"
+            err("[vision]\ndrop = 1.5\n").to_string(),
+            "vision.drop must be in [0, 1], got 1.5"
         );
         // The bounds themselves are accepted.
         let c = RunConfig::from_toml(
-            "[sim]\nnoise_mm = 500\ndrop = 1\noutliers = 0\n[strategy]\nheight_m = 0.05\nplane_y_m = 3\n[demo]\nlimit = 1\n",
+            "[vision]\nnoise_mm = 500\ndrop = 1\noutliers = 0\n[strategy]\nheight_m = 0.05\nplane_y_m = 3\n[demo]\nlimit = 1\n",
         );
         assert!(c.is_ok(), "{c:?}");
     }
 
     #[test]
+    fn refusals_of_the_world_and_the_estimator_are_named() {
+        for (text, key) in [
+            ("[vision]\noutlier_min_m = 0.6\n", "vision.outlier_max_m"),
+            ("[vision]\ncameras = []\n", "vision.cameras"),
+            ("[[vision.cameras]]\n", "vision.cameras"),
+            (
+                "[[vision.cameras]]\n[[vision.cameras]]\nfocal_px = 5\n",
+                "vision.cameras[1].focal_px",
+            ),
+            (
+                "[[vision.cameras]]\npixel_noise_px = -1\n[[vision.cameras]]\n",
+                "vision.cameras[0].pixel_noise_px",
+            ),
+            (
+                "[[vision.cameras]]\nlook_at_m = [-0.9, -2.4, 0.0]\n[[vision.cameras]]\n",
+                "vision.cameras[0].look_at_m",
+            ),
+            (
+                "[[vision.cameras]]\nexposure_us = nan\n[[vision.cameras]]\n",
+                "vision.cameras[0].exposure_us",
+            ),
+            ("[estimator]\ninit_frames = 3\n", "estimator.init_frames"),
+            ("[estimator]\nmeas_sigma_m = 0\n", "estimator.meas_sigma_m"),
+            ("[estimator]\ngate_chi2 = inf\n", "estimator.gate_chi2"),
+            ("[randomise]\nscale = 5\n", "randomise.scale"),
+        ] {
+            let e = err(text);
+            assert!(
+                matches!(e, RunConfigError::Refused { .. }),
+                "{text:?}: {e:?}"
+            );
+            assert_eq!(e.key(), Some(key), "{text:?}: {e}");
+            assert!(
+                e.to_string().starts_with(&format!("{key} is refused: ")),
+                "{e}"
+            );
+        }
+        // Doubled widths are fine; the scale may switch the draws off.
+        assert!(RunConfig::from_toml("[randomise]\nscale = 2\n").is_ok());
+        let c = RunConfig::from_toml("[randomise]\nscale = 0\n").expect("valid");
+        assert_eq!(c.sim_config().randomise.drag, 0.0);
+    }
+
+    #[test]
     fn syntax_errors_have_a_place() {
-        let e = err("[sim]\nnoise_mm = \n");
+        let e = err("[vision]\nnoise_mm = \n");
         assert!(
             matches!(
                 e,

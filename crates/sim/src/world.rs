@@ -16,10 +16,12 @@
 //! theirs ([`crate::rng::Stream`]). The same seed and the same commands give the same
 //! outputs, bit for bit, on the same build.
 
+use std::collections::VecDeque;
+
 use pingpong_core::ball::BallState;
 use pingpong_core::math::Vec3;
 
-use crate::config::{ConfigError, SimConfig};
+use crate::config::{ConfigError, PATH_HISTORY_US, SimConfig, VisionModel};
 use crate::gantry::{AxisCommands, Gantry, JointState, LimitEvent, LimitReport};
 use crate::launcher::{Launch, LaunchError, Launcher};
 use crate::opponent::{Opponent, OpponentAction};
@@ -27,6 +29,7 @@ use crate::paddle::PaddleMotion;
 use crate::referee::{Referee, StepView, StrokeRecord};
 use crate::rng::{Rng, Stream};
 use crate::truth_ball::{BallEvent, PaddleInStep, TruthBall, TruthPhysics};
+use crate::vision::occlusion::Occluders;
 use crate::vision::{FrameTruth, Observation, Vision, VisionStats, interpolate};
 
 /// Something that happened in a step.
@@ -84,6 +87,11 @@ pub struct World {
     pending: Vec<WorldEvent>,
     records: Vec<StrokeRecord>,
     trace: Vec<(f64, Vec3<f64>)>,
+    /// The ball's path over the last [`PATH_HISTORY_US`] (the camera's exposures reach
+    /// back into earlier steps); cleared at a launch.
+    history: VecDeque<(f64, Vec3<f64>)>,
+    /// What can hide the ball from the stereo cameras (posed each step when they look).
+    occluders: Option<Occluders>,
     ball_events: Vec<BallEvent>,
     limit_events: Vec<LimitEvent>,
     verdicts: Vec<StrokeRecord>,
@@ -123,6 +131,8 @@ impl World {
             )
         });
         let referee = Referee::new(&cfg.referee, &physics.table, physics.ball.radius_m);
+        let occluders = (cfg.vision.model == VisionModel::Stereo && cfg.vision.stereo.occlusion)
+            .then(Occluders::none);
         let out = StepOutput {
             joints: *gantry.state(),
             now_us: cfg.vision.clock_offset_us,
@@ -144,6 +154,8 @@ impl World {
             pending: Vec::new(),
             records: Vec::new(),
             trace: Vec::with_capacity(32),
+            history: VecDeque::with_capacity(128),
+            occluders,
             ball_events: Vec::with_capacity(8),
             limit_events: Vec::with_capacity(8),
             verdicts: Vec::with_capacity(2),
@@ -234,6 +246,7 @@ impl World {
             &self.physics,
             &self.cfg.ball,
         ));
+        self.history.clear();
         self.referee.start(t, &mut self.verdicts);
         self.pending.push(WorldEvent::Launch(launch));
     }
@@ -291,12 +304,21 @@ impl World {
         }
 
         // 3. The camera.
-        let trace = &self.trace;
+        self.history.extend(self.trace.iter().copied());
+        let keep_from = t1_s - PATH_HISTORY_US as f64 * 1e-6;
+        while self.history.len() > 1 && self.history.get(1).is_some_and(|p| p.0 <= keep_from) {
+            self.history.pop_front();
+        }
+        let history = self.history.make_contiguous();
         let end_of_life = self
             .ball_events
             .iter()
             .find(|e| e.kind.is_terminal())
             .map(|e| e.t_s);
+        if let Some(occ) = self.occluders.as_mut() {
+            occ.update(&self.physics.table, &self.gantry);
+        }
+        let occluders = self.occluders.as_ref();
         self.vision.step(
             t0_us,
             t1_us,
@@ -304,8 +326,9 @@ impl World {
                 if !ball_alive || end_of_life.is_some_and(|te| t > te) {
                     return None;
                 }
-                interpolate(trace, t)
+                interpolate(history, t)
             },
+            |a, b| occluders.is_none_or(|o| o.clear(a, b)),
             &mut self.out.frames,
             &mut self.out.frame_truth,
         );

@@ -88,6 +88,23 @@ fn invalid_arguments_are_refused_with_a_message() {
         &["trials", "--states", &s, "--drop", "1.5", "--json", out],
         "probability must be in [0, 1]",
     );
+    for (flag, value, needle) in [
+        ("--latency-ms", "-1", "latency must be in [0, 1000] ms"),
+        ("--latency-ms", "inf", "finite"),
+        ("--jitter-ms", "11", "jitter σ must be in [0, 10] ms"),
+        (
+            "--pixel-noise",
+            "-0.5",
+            "pixel noise σ must be in [0, 50] px",
+        ),
+        ("--pixel-noise", "x", "not a number"),
+        ("--vision", "mono", "invalid value 'mono'"),
+    ] {
+        refused(
+            &["trials", "--states", &s, flag, value, "--json", out],
+            needle,
+        );
+    }
     refused(
         &[
             "trials",
@@ -186,6 +203,62 @@ fn trials_write_a_summary_and_records() {
     assert!(lines.iter().all(|r| r["limit_violations"] == 0));
 }
 
+/// The camera options reach the world: the stereo model loses frames out of its views (the
+/// returned ball flies off the images), the isotropic one never does; a longer latency
+/// changes the trials.
+#[test]
+fn the_camera_options_reach_the_world() {
+    let records = |extra: &[&str], name: &str| -> Vec<serde_json::Value> {
+        let out = tmp(name);
+        let s = states();
+        let mut args = vec![
+            "trials",
+            "--states",
+            &s,
+            "--limit",
+            "3",
+            "--threads",
+            "1",
+            "--json",
+        ];
+        let o = out.to_str().expect("utf-8").to_string();
+        args.push(&o);
+        args.extend_from_slice(extra);
+        let r = run(&args);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        std::fs::read_to_string(out.with_extension("trials.jsonl"))
+            .expect("records")
+            .lines()
+            .map(|l| serde_json::from_str(l).expect("JSON"))
+            .collect()
+    };
+    let sum = |rs: &[serde_json::Value], k: &str| -> u64 {
+        rs.iter()
+            .map(|r| r["vision"][k].as_u64().expect("a counter"))
+            .sum()
+    };
+    let iso = records(&[], "cam-iso.json");
+    let st = records(
+        &[
+            "--vision",
+            "stereo",
+            "--pixel-noise",
+            "0.3",
+            "--jitter-ms",
+            "2",
+        ],
+        "cam-stereo.json",
+    );
+    assert_eq!(sum(&iso, "out_of_view") + sum(&iso, "occluded"), 0);
+    assert!(sum(&st, "out_of_view") + sum(&st, "occluded") > 0);
+    let late = records(&["--latency-ms", "60"], "cam-late.json");
+    let strikes = |rs: &[serde_json::Value]| -> Vec<serde_json::Value> {
+        rs.iter().map(|r| r["strike"].clone()).collect()
+    };
+    assert_ne!(strikes(&late), strikes(&iso));
+    assert_eq!(strikes(&records(&[], "cam-iso2.json")), strikes(&iso));
+}
+
 #[test]
 fn rally_runs() {
     let out = tmp("rally.json");
@@ -236,7 +309,7 @@ fn the_config_file_is_read_and_the_command_line_wins() {
     let cfg = tmp("run.toml");
     std::fs::write(
         &cfg,
-        "[sim]\nseed = 4\nnoise_mm = 1.0\n[strategy]\nname = \"fixed-height\"\nheight_m = 0.3\n",
+        "[sim]\nseed = 4\n[vision]\nnoise_mm = 1.0\n[strategy]\nname = \"fixed-height\"\nheight_m = 0.3\n",
     )
     .expect("write");
     let cfg = cfg.to_str().expect("utf-8");
@@ -295,10 +368,33 @@ fn bad_config_files_are_refused_naming_the_key() {
     let s = states();
     for (i, (text, needle)) in [
         ("[sim]\nnosie_mm = 1\n", "unknown key sim.nosie_mm"),
-        ("[sim]\nnoise_mm = 'a'\n", "sim.noise_mm must be a number"),
+        (
+            "[vision]\nnoise_mm = 'a'\n",
+            "vision.noise_mm must be a number",
+        ),
+        ("[sim]\nnoise_mm = 1\n", "unknown key sim.noise_mm"),
+        (
+            "[vision]\nmodel = 'mono'\n",
+            "vision.model must be one of isotropic, stereo",
+        ),
+        (
+            "[estimator]\ninit_frames = 2\n",
+            "estimator.init_frames is refused",
+        ),
+        (
+            "[[vision.cameras]]\nfocal_px = 1\n[[vision.cameras]]\n",
+            "vision.cameras[0].focal_px is refused",
+        ),
         ("[sim]\nseed = 1.5\n", "sim.seed must be an integer"),
         ("[strategy]\nname = 'lob'\n", "strategy.name must be one of"),
-        ("[sim]\ndrop = 1.5\n", "sim.drop must be in [0, 1], got 1.5"),
+        (
+            "[vision]\ndrop = 1.5\n",
+            "vision.drop must be in [0, 1], got 1.5",
+        ),
+        (
+            "[randomise]\nscale = 11\n",
+            "randomise.scale must be in [0, 10], got 11",
+        ),
         (
             "[strategy]\nheight_m = nan\n",
             "strategy.height_m must be in",

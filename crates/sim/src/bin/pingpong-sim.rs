@@ -3,17 +3,20 @@
 //!
 //! ```text
 //! pingpong-sim trials --states FILE [--limit N] [--strategy fuzzy|fixed-height|virtual-plane[,…]]
-//!                     [--seed S] [--noise-mm σ] [--drop P] [--outliers P] [--threads N] --json OUT
+//!                     [--seed S] [--vision isotropic|stereo] [--noise-mm σ] [--pixel-noise PX]
+//!                     [--latency-ms L] [--jitter-ms J] [--drop P] [--outliers P] [--threads N]
+//!                     --json OUT
 //! pingpong-sim trials --launcher --limit N … --json OUT
 //! pingpong-sim rally --seed S --max-strokes N [--strategy …] [--json OUT]
 //! pingpong-sim --config FILE.toml trials|rally …
 //! ```
 //!
 //! `--config FILE.toml` (before or after the command) reads the run configuration shared
-//! with the Python package (`pingpong_sim::run_config`, `docs/config.md`): `[sim]` noise_mm,
-//! drop, outliers, seed and `[strategy]` name, height_m, plane_y_m (`[demo]` is the Python
-//! demo's). Options given on the command line win over the file; a bad file exits with
-//! status 2 and a message naming the key.
+//! with the Python package (`pingpong_sim::run_config`, `docs/config.md`): `[sim]` seed,
+//! `[vision]` (camera model, rate, latency, jitter, noise, drops, outliers, cameras),
+//! `[estimator]`, `[randomise]` and `[strategy]` (`[demo]` is the Python demo's). Options
+//! given on the command line win over the file; a bad file exits with status 2 and a
+//! message naming the key.
 //!
 //! `trials` writes the summary of the first strategy to OUT (JSON), the summaries of any
 //! further strategies under its `"others"` key, and every trial's record as one JSON line to
@@ -29,11 +32,11 @@ use std::time::Instant;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use pingpong_core::control::ControllerConfig;
 use pingpong_core::strike::Strategy;
+use pingpong_sim::config::VisionModel;
 use pingpong_sim::run_config::{
-    HEIGHT_M_RANGE, NOISE_MM_RANGE, PLANE_Y_M_RANGE, PROBABILITY_RANGE, RunConfig, RunConfigError,
-    StrategyName,
+    HEIGHT_M_RANGE, JITTER_MS_RANGE, LATENCY_MS_RANGE, NOISE_MM_RANGE, PIXEL_NOISE_PX_RANGE,
+    PLANE_Y_M_RANGE, PROBABILITY_RANGE, RunConfig, RunConfigError, StrategyName,
 };
 use pingpong_sim::states::load_states;
 use pingpong_sim::trial::{
@@ -82,15 +85,37 @@ impl From<StrategyName> for StrategyArg {
     }
 }
 
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum VisionArg {
+    /// Gaussian noise of σ per axis of frame T (--noise-mm).
+    Isotropic,
+    /// The stereo cameras of [vision] (--pixel-noise), triangulated.
+    Stereo,
+}
+
 #[derive(Args, Debug, Clone)]
 struct WorldArgs {
-    /// Camera noise σ per axis, mm (default: [sim] noise_mm, the world's 2 mm).
+    /// Camera model (default: [vision] model, isotropic).
+    #[arg(long, value_enum)]
+    vision: Option<VisionArg>,
+    /// Isotropic camera noise σ per axis, mm (default: [vision] noise_mm, the world's 2 mm).
     #[arg(long = "noise-mm", value_name = "σ", allow_negative_numbers = true, value_parser = parse_noise_mm)]
     noise_mm: Option<f64>,
-    /// Probability that a camera frame is dropped, in [0, 1] (default: [sim] drop, 0.01).
+    /// Stereo: every camera's centroid noise σ per pixel coordinate, px, in [0, 50]
+    /// (default: [[vision.cameras]] pixel_noise_px, 0.5).
+    #[arg(long = "pixel-noise", value_name = "PX", allow_negative_numbers = true, value_parser = parse_pixel_noise)]
+    pixel_noise: Option<f64>,
+    /// Capture-to-delivery latency, ms, in [0, 1000] (default: [vision] latency_ms, 20).
+    #[arg(long = "latency-ms", value_name = "L", allow_negative_numbers = true, value_parser = parse_latency)]
+    latency_ms: Option<f64>,
+    /// σ of the capture instant about the timestamp, ms, in [0, 10] (default: [vision]
+    /// jitter_ms, 0.05).
+    #[arg(long = "jitter-ms", value_name = "J", allow_negative_numbers = true, value_parser = parse_jitter)]
+    jitter_ms: Option<f64>,
+    /// Probability that a camera frame is dropped, in [0, 1] (default: [vision] drop, 0.01).
     #[arg(long, value_name = "P", allow_negative_numbers = true, value_parser = parse_probability)]
     drop: Option<f64>,
-    /// Probability that a delivered frame is an outlier, in [0, 1] (default: [sim] outliers, 0.005).
+    /// Probability that a delivered frame is an outlier, in [0, 1] (default: [vision] outliers, 0.005).
     #[arg(long, value_name = "P", allow_negative_numbers = true, value_parser = parse_probability)]
     outliers: Option<f64>,
     /// Height of the fixed-height plane, m (frame M) (default: [strategy] height_m, 0.22).
@@ -169,6 +194,30 @@ fn parse_noise_mm(s: &str) -> Result<f64, String> {
     let x = parse_f64(s)?;
     if !in_range(x, NOISE_MM_RANGE) {
         return Err(format!("the noise σ must be in [0, 500] mm, got {x}"));
+    }
+    Ok(x)
+}
+
+fn parse_pixel_noise(s: &str) -> Result<f64, String> {
+    let x = parse_f64(s)?;
+    if !in_range(x, PIXEL_NOISE_PX_RANGE) {
+        return Err(format!("the pixel noise σ must be in [0, 50] px, got {x}"));
+    }
+    Ok(x)
+}
+
+fn parse_latency(s: &str) -> Result<f64, String> {
+    let x = parse_f64(s)?;
+    if !in_range(x, LATENCY_MS_RANGE) {
+        return Err(format!("the latency must be in [0, 1000] ms, got {x}"));
+    }
+    Ok(x)
+}
+
+fn parse_jitter(s: &str) -> Result<f64, String> {
+    let x = parse_f64(s)?;
+    if !in_range(x, JITTER_MS_RANGE) {
+        return Err(format!("the jitter σ must be in [0, 10] ms, got {x}"));
     }
     Ok(x)
 }
@@ -256,9 +305,23 @@ fn load_config(path: Option<&Path>) -> Result<RunConfig, CliError> {
 /// The file's configuration with the command line's world options on top.
 fn overridden(cfg: &RunConfig, w: &WorldArgs) -> RunConfig {
     let mut c = cfg.clone();
-    c.sim.noise_mm = w.noise_mm.unwrap_or(c.sim.noise_mm);
-    c.sim.drop = w.drop.unwrap_or(c.sim.drop);
-    c.sim.outliers = w.outliers.unwrap_or(c.sim.outliers);
+    let v = &mut c.vision;
+    if let Some(m) = w.vision {
+        v.model = match m {
+            VisionArg::Isotropic => VisionModel::Isotropic,
+            VisionArg::Stereo => VisionModel::Stereo,
+        };
+    }
+    v.noise_mm = w.noise_mm.unwrap_or(v.noise_mm);
+    if let Some(px) = w.pixel_noise {
+        for cam in &mut v.cameras {
+            cam.pixel_noise_px = px;
+        }
+    }
+    v.latency_ms = w.latency_ms.unwrap_or(v.latency_ms);
+    v.jitter_ms = w.jitter_ms.unwrap_or(v.jitter_ms);
+    v.drop = w.drop.unwrap_or(v.drop);
+    v.outliers = w.outliers.unwrap_or(v.outliers);
     c.strategy.height_m = w.height_m.unwrap_or(c.strategy.height_m);
     c.strategy.plane_y_m = w.plane_y_m.unwrap_or(c.strategy.plane_y_m);
     c
@@ -314,7 +377,7 @@ fn trials(a: &TrialsArgs, file: &RunConfig) -> Result<(), CliError> {
     let rec_path = records_path(&a.json);
     let mut out = create(&a.json)?;
     let mut rec_out = create(&rec_path)?;
-    let base = TrialSetup::new(cfg.sim_config(), ControllerConfig::default())?;
+    let base = TrialSetup::new(cfg.sim_config(), cfg.controller_config())?;
     let pool = {
         let mut b = rayon::ThreadPoolBuilder::new();
         if let Some(t) = a.threads {
@@ -433,7 +496,7 @@ fn rally(a: &RallyArgs, file: &RunConfig) -> Result<(), CliError> {
         None => None,
     };
     let name = a.strategy.unwrap_or(cfg.strategy.name.into());
-    let setup = TrialSetup::new(cfg.sim_config(), ControllerConfig::default())?
+    let setup = TrialSetup::new(cfg.sim_config(), cfg.controller_config())?
         .with_strategy(strategy(name, &cfg));
     let r = run_rally(&setup, a.seed.unwrap_or(cfg.sim.seed), a.max_strokes)?;
     for (s, reachable) in r.strokes.iter().zip(&r.strokes_reachable) {
