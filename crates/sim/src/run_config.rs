@@ -197,8 +197,16 @@ macro_rules! estimator_section {
 }
 
 estimator_section! {
-    /// Measurement σ per coordinate, m.
+    /// Measurement σ per coordinate, m (the adapted noise's prior).
     meas_sigma_m: f64 => "a number",
+    /// Adapt the measurement noise online from the innovations.
+    adapt_noise: bool => "a boolean",
+    /// Lower bound of the adapted σ per axis, m.
+    meas_sigma_min_m: f64 => "a number",
+    /// Upper bound of the adapted σ per axis, m.
+    meas_sigma_max_m: f64 => "a number",
+    /// Memory of the adaptation, frames.
+    noise_memory: u32 => "an integer in [10, 100000]",
     /// Timestamp error σ, s.
     time_jitter_sigma_s: f64 => "a number",
     /// White acceleration noise PSD, m²/s³.

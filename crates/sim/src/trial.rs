@@ -8,7 +8,8 @@
 //!   parametric launcher, put into play at t = 0;
 //! - the core's [`Controller`] ticking at 1 kHz on the camera clock, the world stepping
 //!   1 ms: at the end of every step the frames the camera delivered in it are fed to the
-//!   controller (one per tick, in order: the latency is the camera's), the controller ticks,
+//!   controller (one per tick, in order: the latency is the camera's; with the frame's
+//!   covariance when the camera system provides it), the controller ticks,
 //!   and the core's [`AxisDrivers`] turn its plan into step counts and servo velocities
 //!   (closed on the world's measured joint positions) for the next step
 //!   ([`crate::drive`]);
@@ -457,7 +458,13 @@ impl Loop {
             }
         }
         for f in &out.frames {
-            match CoreObservation::new(f.t_us, f.pos) {
+            // A frame with the camera system's covariance passes it on; the core refuses
+            // an implausible one (the frame counts as refused, the track is kept).
+            let obs = match f.cov {
+                Some(cov) => CoreObservation::with_covariance(f.t_us, f.pos, cov),
+                None => CoreObservation::new(f.t_us, f.pos),
+            };
+            match obs {
                 Ok(o) => self.frames.push_back(o),
                 Err(_) => self.stats.frames_refused += 1,
             }
@@ -1130,6 +1137,35 @@ mod tests {
         let mut v = vec![0.0, 10.0];
         assert_eq!(quantile(&mut v, 0.9), Some(9.0));
         assert_eq!(rate(1, 0), 0.0);
+    }
+
+    /// The stereo model's frames reach the controller with their covariance when the
+    /// camera system provides it, and the ball is returned.
+    #[test]
+    fn stereo_frames_carry_their_covariance_to_the_controller() {
+        let mut sim = SimConfig::default();
+        sim.vision.model = crate::config::VisionModel::Stereo;
+        sim.vision.provides_covariance = true;
+        let s = TrialSetup::new(sim, ControllerConfig::default()).expect("fits");
+        let (mut fed, mut with_cov) = (0, 0);
+        let r = run_trial_observed(&s, 11, 0, &Incoming::Launcher, &mut |t| {
+            if let Some(f) = t.frame {
+                fed += 1;
+                with_cov += usize::from(f.cov.is_some());
+            }
+        })
+        .expect("runs");
+        assert!(fed > 20 && with_cov == fed, "{with_cov} of {fed}");
+        assert!(r.legal, "{:?} {:?}", r.verdict, r.controller);
+        // Without provides_covariance none does.
+        let mut s2 = s.clone();
+        s2.sim.vision.provides_covariance = false;
+        let mut any = false;
+        run_trial_observed(&s2, 11, 0, &Incoming::Launcher, &mut |t| {
+            any |= t.frame.is_some_and(|f| f.cov.is_some());
+        })
+        .expect("runs");
+        assert!(!any);
     }
 
     /// One trial end to end: a hit, judged, within the limits, home at the end.
