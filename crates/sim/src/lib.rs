@@ -8,7 +8,8 @@
 //! - [`truth_ball`]: the sim's own ball (sub-stepped flight, table, net, floor, paddle)
 //!   with per-trial physics drawn around the nominal values;
 //! - [`paddle`]: the paddle disc, parry time of impact, the rubber's impact model;
-//! - [`vision`]: the stereo camera (rate, latency, noise, drops, outliers, jitter);
+//! - [`vision`]: the camera system (rate, latency, drops, outliers, jitter) with an isotropic
+//!   and a stereo model (pinhole cameras, occlusion, triangulation and its covariance);
 //! - [`launcher`]: incoming balls from real states and a parametric launcher;
 //! - [`opponent`]: a simple opponent returning balls for rallies;
 //! - [`referee`]: legal returns, landing points and why a miss was a miss;
