@@ -97,6 +97,21 @@ mod tests {
     }
 
     #[test]
+    fn real_flights_preset_validates_and_keeps_less_speed() {
+        let m = crate::ball::BallModel::<f64>::real_flights_125hz();
+        assert_eq!(m.validate(), Ok(()));
+        // A typical real incoming ball (docs/ball-physics.md): 3.6 m/s along, 3.1 m/s down.
+        let s = state::<f64>([0.0, -3.6, -3.1], [0.0; 3]);
+        let d = table_bounce(&s, &m.ball, &BounceParams::default());
+        let r = table_bounce(&s, &m.ball, &m.bounce);
+        assert!(
+            r.vel.y.abs() < d.vel.y.abs() && r.vel.z < d.vel.z,
+            "{r:?} {d:?}"
+        );
+        assert!((r.vel.z - 0.8752 * 3.1).abs() < 1e-12);
+    }
+
+    #[test]
     fn rising_ball_is_unchanged() {
         let (b, p) = (BallParams::<f64>::default(), BounceParams::<f64>::default());
         let s = state::<f64>([1.0, -2.0, 0.5], [3.0, 4.0, 5.0]);

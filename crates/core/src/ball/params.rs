@@ -70,6 +70,17 @@ impl<T: Real> BallParams<T> {
         Ok(())
     }
 
+    /// Fitted to the real flights of `data/real-flights-125hz` (`docs/ball-physics.md`,
+    /// "Against real flights"): k_d pooled over the 98 pre-bounce segments in the bounces'
+    /// plane, 0.1382 ± 0.0003 1/m. k_m is not separable from the unknown spin on
+    /// position-only tracks and stays at the default.
+    pub fn real_flights_125hz() -> Self {
+        Self {
+            drag_per_m: lit(0.1382),
+            ..Self::default()
+        }
+    }
+
     /// Sets the quadratic drag coefficient, 1/m.
     #[must_use]
     pub fn with_drag_per_m(mut self, k_d: T) -> Self {
@@ -122,6 +133,20 @@ impl<T: Real> BounceParams<T> {
             alpha_max: lit(0.4),
             lever: T::one(),
             dwell_s: T::zero(),
+        }
+    }
+
+    /// Fitted to the real flights of `data/real-flights-125hz` (`docs/ball-physics.md`,
+    /// "Against real flights"): the e, μ and α_max that best carry the 98 pre-bounce fits
+    /// to the post-bounce fits (take-off velocity, least squares); λ and the dwell as the
+    /// default. Real balls keep 0.83 of their tangential speed (median); this map keeps 0.83
+    /// of it on the same balls, the default map 0.87.
+    pub fn real_flights_125hz() -> Self {
+        Self {
+            restitution: lit(0.8752),
+            friction: lit(0.1326),
+            alpha_max: lit(0.2375),
+            ..Self::default()
         }
     }
 
@@ -202,6 +227,17 @@ pub struct BallModel<T: Real> {
 }
 
 impl<T: Real> BallModel<T> {
+    /// The real-flights preset: [`BallParams::real_flights_125hz`],
+    /// [`BounceParams::real_flights_125hz`] and the ITTF table. The defaults stay the
+    /// MuJoCo-matched model (`docs/ball-physics.md`, "Against real flights", says why).
+    pub fn real_flights_125hz() -> Self {
+        Self {
+            ball: BallParams::real_flights_125hz(),
+            bounce: BounceParams::real_flights_125hz(),
+            table: Table::default(),
+        }
+    }
+
     /// Checks every part.
     pub fn validate(&self) -> Result<(), ModelError> {
         self.ball.validate()?;
