@@ -14,6 +14,10 @@ with per-flight nuisance parameters: the initial position and velocity, the spin
 components) and, for the whole-flight fits, the table height at the bounce (the recording's
 table is neither at z = 0 nor flat).
 
+The positions are first rotated into the plane through the flights' lowest frames (the
+table frame; `--recording-frame` keeps the recording's axes); `--gravity-tilt` also fits a
+pooled horizontal part of gravity on the pre-bounce segments (a test of the frame).
+
 Fits (Levenberg–Marquardt on finite-difference Jacobians, block-sparse normal equations):
 1. per segment (before / after the bounce, flight law only): state + spin free, with the
    defaults' k_d, and with k_d free per segment;
