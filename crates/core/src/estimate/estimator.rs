@@ -22,6 +22,14 @@ use nalgebra::{Matrix3, SMatrix};
 /// Cap on the propagation sub-steps between two frames (or of one [`Estimator::predict`]).
 pub const MAX_SUBSTEPS: u64 = 1024;
 
+/// A rejection this soon after a bounce in the propagation widens the bounce's covariance
+/// to the real-table spread, µs (60 ms: the frames that see the take-off).
+const WIDEN_WITHIN_US: u64 = 60_000;
+
+/// A bounce traced back from a re-initialisation this close to one the propagation went
+/// through is the same bounce, µs.
+const SAME_BOUNCE_US: u64 = 50_000;
+
 /// The longest [`Estimator::predict`] horizon, µs.
 pub const MAX_PREDICT_US: u64 = 1_000_000;
 
@@ -107,6 +115,9 @@ struct Track<T: Real> {
     nis_count: u32,
     /// A bounce in the propagation, waiting for an accepted frame to confirm it.
     pending_bounce: Option<BounceSeen<T>>,
+    /// The newest bounce in the propagation (pending or confirmed) and whether its
+    /// covariance has been widened to the real-table spread (see [`widen_for_bounce`]).
+    bounce: Option<(BounceSeen<T>, bool)>,
 }
 
 /// The propagated mean and covariance.
@@ -401,7 +412,22 @@ impl<T: Real, const N: usize> Estimator<T, N> {
         }
         let fit = robust_fit(&frames, &self.params, &self.noise.variance())?;
         let kind = self.classify(old, fit.t_us, &fit.state);
-        let mut track = new_track(fit.t_us, fit.state, fit.cov, used_frames(&fit));
+        let (mut state, mut cov) = (fit.state, fit.cov);
+        if kind.0 != ReinitKind::NewFlight {
+            // The same ball: the fit sees no spin, the old track does (carried through
+            // any bounce by the map). Keep it, with its covariance widened by a real
+            // table's bounce spread when a bounce lies between.
+            state.spin = old.x.spin;
+            let widen = old.bounce.is_some() || kind.0 == ReinitKind::Bounce;
+            let w = self.params.bounce_real_spin_sigma_rad_s;
+            for i in 6..9 {
+                for j in 6..9 {
+                    let extra = if widen && i == j { w * w } else { T::zero() };
+                    set(&mut cov, i, j, at(&old.p, i, j) + extra);
+                }
+            }
+        }
+        let mut track = new_track(fit.t_us, state, cov, used_frames(&fit));
         for i in fit.last + 1..frames.len() {
             if let Some(o) = frames.get(i) {
                 let _ = self.step(&mut track, o).ok()?;
@@ -409,7 +435,15 @@ impl<T: Real, const N: usize> Estimator<T, N> {
         }
         let kind = match kind {
             (ReinitKind::Bounce, Some(b)) => {
-                self.bounces_seen = self.bounces_seen.saturating_add(1);
+                // The propagation may have gone through this very bounce already (the
+                // model's touch near the traced-back one): count it once.
+                let same = old
+                    .bounce
+                    .is_some_and(|(ob, _)| ob.t_us.abs_diff(b.t_us) <= SAME_BOUNCE_US);
+                let counted = same && old.pending_bounce.is_none();
+                if !counted {
+                    self.bounces_seen = self.bounces_seen.saturating_add(1);
+                }
                 self.last_bounce = Some(b);
                 ReinitKind::Bounce
             }
@@ -418,7 +452,15 @@ impl<T: Real, const N: usize> Estimator<T, N> {
                 self.last_bounce = None;
                 ReinitKind::NewFlight
             }
-            _ => ReinitKind::SameFlight,
+            _ => {
+                // A bounce the propagation went through that no accepted frame confirmed
+                // (the frames after it were rejected): the ball did bounce, count it.
+                if let Some(b) = old.pending_bounce {
+                    self.bounces_seen = self.bounces_seen.saturating_add(1);
+                    self.last_bounce = Some(b);
+                }
+                ReinitKind::SameFlight
+            }
         };
         self.track = Some(track);
         Some(UpdateOutcome::Reinitialized { kind })
@@ -506,16 +548,34 @@ impl<T: Real, const N: usize> Estimator<T, N> {
         }
         if let Some(b) = pr.bounce {
             // The bounce time is relative to the start of the propagation.
-            track.pending_bounce = Some(BounceSeen {
+            let b = BounceSeen {
                 t_us: track.t_us.saturating_add(b.t_us),
                 pos: b.pos,
-            });
+            };
+            track.pending_bounce = Some(b);
+            track.bounce = Some((b, false));
         }
         track.t_us = obs.t_us;
         track.x = pr.x;
         track.p = pr.p;
         track.contact_left_s = pr.contact_left_s;
-        let (accepted, nis) = ekf_update(track, obs, &self.params, &mut self.noise)?;
+        // The frames just after a bounce measure the bounce map's error, not the camera's:
+        // they give the noise adaptation no sample.
+        let sample = track.pending_bounce.is_none();
+        let (mut accepted, mut nis) =
+            ekf_update(track, obs, &self.params, &mut self.noise, sample)?;
+        if !accepted
+            && let Some((b, false)) = track.bounce
+            && obs.t_us.saturating_sub(b.t_us) <= WIDEN_WITHIN_US
+        {
+            // A real table departs from the bounce map by more than the map's error against
+            // MuJoCo: on the first rejection soon after the bounce, widen the covariance to
+            // the real-table spread (once per bounce) and try the frame again.
+            track.bounce = Some((b, true));
+            let dt = lit::<T>(obs.t_us.saturating_sub(b.t_us) as f64 * 1e-6);
+            track.p += widen_for_bounce(&self.params, dt);
+            (accepted, nis) = ekf_update(track, obs, &self.params, &mut self.noise, false)?;
+        }
         if !state_ok(&track.x, &track.p) {
             return Err(EstimateError::Diverged);
         }
@@ -557,6 +617,7 @@ fn new_track<T: Real>(t_us: u64, x: BallState<T>, p: Mat9<T>, frames_used: u32) 
         nis_mean: lit(3.0),
         nis_count: 0,
         pending_bounce: None,
+        bounce: None,
     }
 }
 
@@ -698,6 +759,32 @@ fn propagate<T: Real>(
     out
 }
 
+/// The covariance to add, `dt` after a bounce, to carry the real-table spread of the bounce
+/// (`bounce_real_*` σ) instead of the map's own (`bounce_*` σ): the difference of the two
+/// per-axis variances at the bounce, carried to now by the ballistic transition
+/// `[[I, dt I, 0], [0, I, 0], [0, 0, I]]`.
+fn widen_for_bounce<T: Real>(params: &EstimatorParams<T>, dt: T) -> Mat9<T> {
+    let extra = |wide: T, narrow: T| (wide * wide - narrow * narrow).max(T::zero());
+    let qp = extra(params.bounce_real_pos_sigma_m, params.bounce_pos_sigma_m);
+    let qv = extra(
+        params.bounce_real_vel_sigma_m_s,
+        params.bounce_vel_sigma_m_s,
+    );
+    let qw = extra(
+        params.bounce_real_spin_sigma_rad_s,
+        params.bounce_spin_sigma_rad_s,
+    );
+    let mut q = Mat9::zeros();
+    for i in 0..3 {
+        set(&mut q, i, i, qp + qv * dt * dt);
+        set(&mut q, i, i + 3, qv * dt);
+        set(&mut q, i + 3, i, qv * dt);
+        set(&mut q, i + 3, i + 3, qv);
+        set(&mut q, i + 6, i + 6, qw);
+    }
+    q
+}
+
 /// The extra process noise of one bounce.
 fn bounce_noise<T: Real>(params: &EstimatorParams<T>) -> Mat9<T> {
     let mut q = Mat9::zeros();
@@ -717,12 +804,14 @@ fn bounce_noise<T: Real>(params: &EstimatorParams<T>) -> Mat9<T> {
 /// The measurement update with the gate; returns (accepted, NIS). The measurement
 /// covariance is the frame's own, or the adapted noise; the timestamp jitter adds
 /// `σ_t² v vᵀ` to either. A frame without its own covariance whose NIS passes the
-/// noise gate gives the adaptation a sample (accepted or not: see `estimate/noise.rs`).
+/// noise gate gives the adaptation a sample when `sample` (accepted or not: see
+/// `estimate/noise.rs`).
 fn ekf_update<T: Real>(
     track: &mut Track<T>,
     obs: &Observation<T>,
     params: &EstimatorParams<T>,
     noise: &mut MeasurementNoise<T>,
+    sample: bool,
 ) -> Result<(bool, T), EstimateError> {
     let p = track.p;
     let v = track.x.vel;
@@ -740,7 +829,7 @@ fn ekf_update<T: Real>(
     if !nis.is_finite() {
         return Err(EstimateError::Diverged);
     }
-    if obs.cov.is_none() && nis <= params.gate_chi2 * lit::<T>(NOISE_GATE_FACTOR) {
+    if sample && obs.cov.is_none() && nis <= params.gate_chi2 * lit::<T>(NOISE_GATE_FACTOR) {
         let other = ppos.diagonal() + jitter.diagonal();
         noise.add_innovation(&y, &s.diagonal(), &other);
     }

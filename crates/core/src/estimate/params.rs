@@ -61,6 +61,15 @@ pub struct EstimatorParams<T: Real> {
     pub bounce_vel_sigma_m_s: T,
     /// Extra process noise of a table bounce, each spin component, rad/s (default 3).
     pub bounce_spin_sigma_rad_s: T,
+    /// The spread of a real table's bounce about the map, position, m (default 3 mm). When
+    /// a frame within 60 ms after a bounce fails the gate, the bounce's covariance is
+    /// widened once from the `bounce_*` σ to these and the frame is tried again (real bounces
+    /// depart from the map by 0.1–0.5 m/s per axis, `docs/estimation.md`).
+    pub bounce_real_pos_sigma_m: T,
+    /// The spread of a real table's bounce, each velocity component, m/s (default 0.3).
+    pub bounce_real_vel_sigma_m_s: T,
+    /// The spread of a real table's bounce, each spin component, rad/s (default 30).
+    pub bounce_real_spin_sigma_rad_s: T,
     /// Quality: accepted frames needed before the estimate is usable (default 6).
     pub usable_min_frames: u32,
     /// Quality: rejections in a row up to the newest frame that still leave the estimate
@@ -97,6 +106,9 @@ impl<T: Real> Default for EstimatorParams<T> {
             bounce_pos_sigma_m: lit(0.001),
             bounce_vel_sigma_m_s: lit(0.03),
             bounce_spin_sigma_rad_s: lit(3.0),
+            bounce_real_pos_sigma_m: lit(0.003),
+            bounce_real_vel_sigma_m_s: lit(0.3),
+            bounce_real_spin_sigma_rad_s: lit(30.0),
             usable_min_frames: 6,
             usable_max_rejections: 1,
             usable_max_pos_sigma_m: lit(0.005),
@@ -158,6 +170,24 @@ impl<T: Real> EstimatorParams<T> {
             0.0,
             1e3,
             "bounce_spin_sigma_rad_s",
+        )?;
+        range(
+            self.bounce_real_pos_sigma_m,
+            0.0,
+            0.1,
+            "bounce_real_pos_sigma_m",
+        )?;
+        range(
+            self.bounce_real_vel_sigma_m_s,
+            0.0,
+            10.0,
+            "bounce_real_vel_sigma_m_s",
+        )?;
+        range(
+            self.bounce_real_spin_sigma_rad_s,
+            0.0,
+            1e3,
+            "bounce_real_spin_sigma_rad_s",
         )?;
         range(
             self.usable_max_pos_sigma_m,
