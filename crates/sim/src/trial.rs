@@ -257,6 +257,10 @@ pub struct StrikeComparison {
     pub time_error_s: Option<f64>,
     /// |actual − desired| outgoing velocity, m/s.
     pub vel_out_error_mps: Option<f64>,
+    /// Squared Mahalanobis distance of the actual ball centre at the contact from the
+    /// predicted one, under the estimator's predicted position covariance at the strike
+    /// time (from the estimate the strike was planned on): ≤ 4 is inside the 2σ ellipsoid.
+    pub mahalanobis2: Option<f64>,
 }
 
 /// Counters of the controller over a trial.
@@ -401,6 +405,10 @@ struct Loop {
     stats: ControllerRecord,
     last_strike: Option<StrikeInfo<f64>>,
     hit_strike: Option<StrikeInfo<f64>>,
+    /// The predicted position covariance (frame T, m²) at the strike time of the last plan,
+    /// from the estimate it was planned on; and the one of the strike that was hit.
+    last_strike_cov: Option<[[f64; 3]; 3]>,
+    hit_strike_cov: Option<[[f64; 3]; 3]>,
     clock_offset_us: u64,
     /// The last tick's output, its reference before the tick, and its frame.
     last: Commands<f64>,
@@ -428,6 +436,8 @@ impl Loop {
             stats: ControllerRecord::default(),
             last_strike: None,
             hit_strike: None,
+            last_strike_cov: None,
+            hit_strike_cov: None,
             clock_offset_us,
             last: c,
             before: c.reference,
@@ -480,10 +490,17 @@ impl Loop {
         let c = self.ctrl.tick(now, frame, false);
         self.last = c;
         match c.event {
-            Some(ControlEvent::Planned) => self.stats.plans += 1,
+            Some(ControlEvent::Planned) => {
+                self.stats.plans += 1;
+                self.last_strike_cov = c.strike.and_then(|s| {
+                    let (_, p) = self.ctrl.estimator().predict_with_covariance(s.t_hit_us).ok()?;
+                    Some(std::array::from_fn(|i| std::array::from_fn(|j| p[(i, j)])))
+                });
+            }
             Some(ControlEvent::Hit) => {
                 self.stats.hits += 1;
                 self.hit_strike = c.strike.or(self.last_strike);
+                self.hit_strike_cov = self.last_strike_cov;
             }
             Some(ControlEvent::Abandoned(r)) => {
                 self.stats.abandons += 1;
@@ -506,6 +523,11 @@ impl Loop {
 
     fn comparison(&self, stroke: Option<&StrokeRecord>) -> Option<StrikeComparison> {
         let s = self.hit_strike.or(self.last_strike)?;
+        let cov = if self.hit_strike.is_some() {
+            self.hit_strike_cov
+        } else {
+            self.last_strike_cov
+        };
         let actual = stroke.and_then(|r| r.strike);
         let predicted_pos = arr(&s.ball.pos);
         let predicted_t_s = self.world_s(s.t_hit_us);
@@ -527,6 +549,12 @@ impl Loop {
             error_m: actual.map(|a| dist(a.ball_pos, predicted_pos)),
             time_error_s: actual.map(|a| a.t_s - predicted_t_s),
             vel_out_error_mps: actual.map(|a| dist(a.vel_out, desired)),
+            mahalanobis2: actual.zip(cov).and_then(|(a, c)| {
+                let m = nalgebra::Matrix3::from_fn(|i, j| c[i][j]);
+                let e = nalgebra::Vector3::from_fn(|i, _| a.ball_pos[i] - predicted_pos[i]);
+                let d2 = (e.transpose() * m.cholesky()?.inverse() * e).x;
+                d2.is_finite().then_some(d2)
+            }),
         })
     }
 }
@@ -792,6 +820,13 @@ pub struct Summary {
     pub median_strike_error_m: Option<f64>,
     /// Median |actual − predicted| hit time, ms.
     pub median_strike_time_error_ms: Option<f64>,
+    /// Calibration of the predicted strike point: the fraction of hits whose actual ball
+    /// centre is inside the estimator's predicted 2σ ellipsoid (squared Mahalanobis
+    /// distance ≤ 4; a calibrated Gaussian puts 73.8 % there in 3-D).
+    pub strike_within_2sigma: Option<f64>,
+    /// The median of the hits' squared Mahalanobis distances (2.37 for a calibrated 3-D
+    /// Gaussian: larger, the predicted σ are too small; smaller, too large).
+    pub strike_mahalanobis2_median: Option<f64>,
     /// Verdicts other than `legal`, all trials.
     pub misses: BTreeMap<String, usize>,
     /// Verdicts other than `legal`, reachable balls.
@@ -877,6 +912,10 @@ pub fn summarise(
         .iter()
         .filter_map(|r| r.strike.and_then(|s| s.error_m))
         .collect();
+    let strike_d2: Vec<f64> = records
+        .iter()
+        .filter_map(|r| r.strike.and_then(|s| s.mahalanobis2))
+        .collect();
     let strike_t: Vec<f64> = records
         .iter()
         .filter_map(|r| r.strike.and_then(|s| s.time_error_s))
@@ -909,6 +948,10 @@ pub fn summarise(
         median_landing_error_m: median(landing),
         median_strike_error_m: median(strike_err),
         median_strike_time_error_ms: median(strike_t),
+        strike_within_2sigma: (!strike_d2.is_empty()).then(|| {
+            strike_d2.iter().filter(|d| **d <= 4.0).count() as f64 / strike_d2.len() as f64
+        }),
+        strike_mahalanobis2_median: median(strike_d2),
         misses,
         misses_reachable,
         unreachable_reasons,

@@ -242,6 +242,19 @@ impl<T: Real, const N: usize> Estimator<T, N> {
     /// [`EstimateError::NotInitialized`] without an estimate, [`EstimateError::OutOfOrder`]
     /// for a time before it, [`EstimateError::InvalidInput`] beyond [`MAX_PREDICT_US`].
     pub fn predict(&self, t_us: u64) -> Result<Estimate<T>, EstimateError> {
+        self.predict_with_covariance(t_us).map(|(e, _)| e)
+    }
+
+    /// [`predict`](Self::predict) with the full covariance of the predicted state (order
+    /// `[p, v, ω]`, frame T): e.g. the ellipsoid `(p − p̂)ᵀ P_pp⁻¹ (p − p̂) ≤ 4` of the ball's
+    /// position at a strike time.
+    ///
+    /// # Errors
+    /// As [`predict`](Self::predict).
+    pub fn predict_with_covariance(
+        &self,
+        t_us: u64,
+    ) -> Result<(Estimate<T>, Mat9<T>), EstimateError> {
         let t = self.track.as_ref().ok_or(EstimateError::NotInitialized)?;
         let dt_us = t_us.checked_sub(t.t_us).ok_or(EstimateError::OutOfOrder)?;
         if dt_us > MAX_PREDICT_US {
@@ -255,7 +268,7 @@ impl<T: Real, const N: usize> Estimator<T, N> {
             t.contact_left_s,
             dt_us,
         );
-        Ok(make_estimate(t_us, &pr.x, &pr.p, pr.contact_left_s))
+        Ok((make_estimate(t_us, &pr.x, &pr.p, pr.contact_left_s), pr.p))
     }
 
     /// The estimator's account of its estimate.

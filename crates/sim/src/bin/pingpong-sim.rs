@@ -450,7 +450,8 @@ fn trials(a: &TrialsArgs, file: &RunConfig) -> Result<(), CliError> {
     for s in std::iter::once(&first).chain(others.iter()) {
         eprintln!(
             "{:>13}: {} trials; legal returns: {} of {} reachable ({:.1} %), {} in all ({:.1} %); \
-             median landing error {}, median strike error {}; {} limit violations; \
+             median landing error {}, median strike error {} ({} inside its 2σ ellipsoid); \
+             {} limit violations; \
              {:.1} s wall, {:.0}x real time ({:.0}x per core)",
             s.strategy,
             s.trials,
@@ -461,6 +462,8 @@ fn trials(a: &TrialsArgs, file: &RunConfig) -> Result<(), CliError> {
             100.0 * s.return_rate,
             fmt_m(s.median_landing_error_m),
             fmt_m(s.median_strike_error_m),
+            s.strike_within_2sigma
+                .map_or_else(|| "-".to_string(), |f| format!("{:.1} %", 100.0 * f)),
             s.limit_violations,
             s.wall_time_s,
             s.realtime_factor,
