@@ -148,6 +148,9 @@ def evaluate_flight(flight: Flight, opts: EvalOptions) -> dict[str, Any]:
         rec["reinit_after_bounce"] = bool(reinit)
         rec["reinit_after_bounce_ms"] = None if not reinit else (float(t[reinit[0]]) - bounce.t_s) * 1e3
         rec["reinit_within_60ms"] = bool(reinit) and float(t[reinit[0]]) - bounce.t_s <= REINIT_WINDOW_S
+        # Where a robot strikes: between the bounce and the measured crossing of the plane
+        # (after it the ball is past the strike region; a later restart is often a contact).
+        rec["reinit_before_crossing"] = bool(reinit) and cross is not None and float(t[reinit[0]]) < cross[0]
         rec["rejected_after_bounce"] = sum(outcomes[i] == "rejected" for i in after)
         # Through the bounce only if the end frame lies after it.
         rec["lost_bounce"] = bool(t[end] > bounce.t_s and bounces_seen == 0)
@@ -212,6 +215,10 @@ def summarize(records: list[dict[str, Any]], opts: EvalOptions) -> dict[str, Any
     s["flights_with_bounce"] = len(through)
     s["reinit_after_bounce"] = sum(r["reinit_after_bounce"] for r in through)
     s["reinit_within_60ms"] = sum(r["reinit_within_60ms"] for r in through)
+    s["reinit_before_crossing"] = sum(r["reinit_before_crossing"] for r in through)
+    s["no_reinit_before_crossing_fraction"] = (
+        None if not through else 1.0 - s["reinit_before_crossing"] / len(through)
+    )
     s["no_reinit_after_bounce_fraction"] = (
         None if not through else 1.0 - s["reinit_after_bounce"] / len(through)
     )
@@ -340,7 +347,8 @@ def format_summary(s: dict[str, Any], opts: EvalOptions) -> str:
     n = s["flights_with_bounce"]
     lines.append(
         f"  estimator through the real bounce ({n} flights): re-initialised after it in {s['reinit_after_bounce']} "
-        f"({s['reinit_within_60ms']} within 60 ms), {s['rejected_after_bounce']} frames rejected after it, "
+        f"({s['reinit_within_60ms']} within 60 ms, {s['reinit_before_crossing']} before the crossing), "
+        f"{s['rejected_after_bounce']} frames rejected after it, "
         f"{s['lost_bounces']} lost bounces"
     )
     return "\n".join(lines)

@@ -45,7 +45,9 @@ def test_eval_prediction_on_the_real_flights(tmp_path: Path, capsys: pytest.Capt
     assert s["crossing_scored_150"] >= 85
     # Through the real bounce: measured 45 re-initialisations of 99 and 5 lost bounces (68 and 10 before).
     assert s["flights_with_bounce"] == 99
-    assert s["reinit_after_bounce"] <= 80 and s["lost_bounces"] <= 15
+    assert s["reinit_after_bounce"] <= 25 and s["lost_bounces"] <= 1
+    # Through the real bounce up to the strike plane: no restart in at least 90 % (issue 12).
+    assert s["no_reinit_before_crossing_fraction"] >= 0.9
     # The paper's table, on the 92 shots all its predictors scored.
     t = s["paper_table"]
     assert t["shots_paper_scored"] == 92

@@ -233,6 +233,12 @@ estimator_section! {
     bounce_vel_sigma_m_s: f64 => "a number",
     /// Bounce process noise, spin, rad/s.
     bounce_spin_sigma_rad_s: f64 => "a number",
+    /// A real table's bounce spread about the map, position, m (the widening).
+    bounce_real_pos_sigma_m: f64 => "a number",
+    /// A real table's bounce spread, velocity, m/s.
+    bounce_real_vel_sigma_m_s: f64 => "a number",
+    /// A real table's bounce spread, spin, rad/s.
+    bounce_real_spin_sigma_rad_s: f64 => "a number",
     /// Usable: accepted frames needed.
     usable_min_frames: u32 => "an integer in [0, 2^32)",
     /// Usable: rejections in a row allowed.

@@ -493,7 +493,11 @@ impl Loop {
             Some(ControlEvent::Planned) => {
                 self.stats.plans += 1;
                 self.last_strike_cov = c.strike.and_then(|s| {
-                    let (_, p) = self.ctrl.estimator().predict_with_covariance(s.t_hit_us).ok()?;
+                    let (_, p) = self
+                        .ctrl
+                        .estimator()
+                        .predict_with_covariance(s.t_hit_us)
+                        .ok()?;
                     Some(std::array::from_fn(|i| std::array::from_fn(|j| p[(i, j)])))
                 });
             }
