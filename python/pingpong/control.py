@@ -14,7 +14,9 @@ from pingpong._validate import FloatArray, as_float, vec3
 from pingpong.plan import StrikeTrajectory
 
 PhaseName = Literal["waiting", "tracking", "approach", "follow_through", "return", "estop"]
-EventName = Literal["tracking", "planned", "hit", "abandoned", "home", "estop", "frame_refused"]
+EventName = Literal[
+    "tracking", "planned", "prepositioned", "hit", "abandoned", "home", "estop", "frame_refused"
+]
 StrategyName = Literal["fuzzy", "fixed-height", "virtual-plane"]
 
 

@@ -44,6 +44,7 @@ fn event_names(e: Option<ControlEvent>) -> (Option<&'static str>, Option<&'stati
                 AbandonReason::BallGone => "ball_gone",
             }),
         ),
+        ControlEvent::Prepositioned => (Some("prepositioned"), None),
         ControlEvent::Home => (Some("home"), None),
         ControlEvent::EStop => (Some("estop"), None),
         ControlEvent::FrameRefused => (Some("frame_refused"), None),

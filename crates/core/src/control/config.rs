@@ -50,8 +50,23 @@ pub struct ControllerConfig<T: Real> {
     pub hysteresis_s: T,
     /// Frames in a row a jumped selection must persist before it replaces the current one.
     pub reselect_frames: u8,
-    /// Frames in a row whose selection fails before an active strike is abandoned.
+    /// Frames in a row whose selection fails on a confident prediction, after the
+    /// robot-half bounce was seen, before the ball is abandoned as unreachable.
     pub abandon_frames: u8,
+    /// Radius of the paddle's face, m (default 0.075: a 15 cm blade). With
+    /// `confidence_sigmas`, the error a prediction may have and still be struck.
+    pub paddle_radius_m: T,
+    /// A prediction is *confident* when `confidence_sigmas` times its largest per-axis
+    /// position σ at the likely strike time is within `paddle_radius_m` (default 3: the
+    /// 3σ box of the predicted ball fits on the face). A refused selection on a prediction
+    /// that is not confident never abandons the ball.
+    pub confidence_sigmas: T,
+    /// While the selection refuses, the axes pre-position toward the likely strike point;
+    /// it is re-targeted at most every this many accepted frames (default 3).
+    pub preposition_frames: u8,
+    /// … and only when the new target is farther than this from the current one, m
+    /// (default 0.03).
+    pub preposition_hysteresis_m: T,
     /// Without a frame for this long the controller coasts on its plan, µs (default 40 ms).
     pub coast_us: u64,
     /// Without a frame for this long it gives up: the track is dropped and the axes go
@@ -82,6 +97,10 @@ impl<T: Real> Default for ControllerConfig<T> {
             hysteresis_s: lit(0.04),
             reselect_frames: 3,
             abandon_frames: 3,
+            paddle_radius_m: lit(0.075),
+            confidence_sigmas: lit(3.0),
+            preposition_frames: 3,
+            preposition_hysteresis_m: lit(0.03),
             coast_us: 40_000,
             give_up_us: 150_000,
         }
@@ -120,9 +139,25 @@ impl<T: Real> ControllerConfig<T> {
         if self.coast_us > self.give_up_us || self.give_up_us == 0 {
             return Err(StrikeError::InvalidInput("need 0 < coast_us <= give_up_us"));
         }
-        if self.reselect_frames == 0 || self.abandon_frames == 0 {
+        if self.reselect_frames == 0 || self.abandon_frames == 0 || self.preposition_frames == 0 {
             return Err(StrikeError::InvalidInput(
-                "reselect_frames and abandon_frames must be >= 1",
+                "reselect_frames, abandon_frames and preposition_frames must be >= 1",
+            ));
+        }
+        let positive = |x: T| x.is_finite() && x > T::zero();
+        if !positive(self.paddle_radius_m) || self.paddle_radius_m > lit(0.5) {
+            return Err(StrikeError::InvalidInput(
+                "paddle_radius_m must be in (0, 0.5] m",
+            ));
+        }
+        if !positive(self.confidence_sigmas) || self.confidence_sigmas > lit(10.0) {
+            return Err(StrikeError::InvalidInput(
+                "confidence_sigmas must be in (0, 10]",
+            ));
+        }
+        if !nonneg(self.preposition_hysteresis_m) || self.preposition_hysteresis_m > lit(1.0) {
+            return Err(StrikeError::InvalidInput(
+                "preposition_hysteresis_m must be in [0, 1] m",
             ));
         }
         Ok(())

@@ -3,13 +3,14 @@
 use super::config::ControllerConfig;
 use super::refine::refine_strike;
 use crate::ball::BallState;
-use crate::estimate::{Estimator, Observation};
+use crate::estimate::{Estimate, Estimator, Observation};
 use crate::math::{Real, Vec3, lit};
 use crate::motion::AxisState;
 use crate::plan::{AXES, PlanError, StrikeInput, StrikeTrajectory, plan_stop, plan_strike};
+use crate::predict::{BounceSelector, Direction, Plane, PredictOptions, predict_crossing};
 use crate::strike::{
     BounceSearch, Robot, SelectParams, Strategy, StrategyKind, StrikeError, StrikeEvaluation,
-    evaluate_strike, select_strike,
+    evaluate_strike, robot_to_table, select_strike, table_to_robot,
 };
 
 /// Frames of the estimator's window.
@@ -36,7 +37,9 @@ pub enum Phase {
 /// Why a ball was given up.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum AbandonReason {
-    /// No strategy point was reachable in time within the limits (the paper's case 3).
+    /// No strategy point was reachable in time within the limits on a confident
+    /// prediction (the paper's case 3). The track is kept: a later feasible selection still
+    /// plans a strike.
     Unreachable,
     /// The track was lost (no frame for `give_up_us`).
     LostFrames,
@@ -55,6 +58,9 @@ pub enum ControlEvent {
     Hit,
     /// The ball was given up; the axes go home.
     Abandoned(AbandonReason),
+    /// The selection still refuses: the axes were sent toward the likely strike point
+    /// (a pre-positioning move, no strike planned).
+    Prepositioned,
     /// The axes are home at rest.
     Home,
     /// The e-stop was taken.
@@ -112,6 +118,26 @@ pub struct Controller<T: Real> {
     last_frame_us: Option<u64>,
     jump_frames: u8,
     fail_frames: u8,
+    /// The ball was abandoned as unreachable but is still coming: the track is kept and
+    /// every frame re-selects; no pre-positioning, no second abandon.
+    given_up: bool,
+    /// The current pre-positioning target `[X, Y, Z]` (frame M), if one was issued.
+    pre_target: Option<[T; 3]>,
+    /// Refused frames since the last pre-positioning target.
+    pre_frames: u8,
+}
+
+/// The point where the strike is most likely, from a prediction (see
+/// [`Controller::likely_strike`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Likely<T: Real> {
+    /// The point, frame M (clamped into the travel box).
+    pos_m: [T; 3],
+    /// Largest per-axis position σ of the prediction there, m (`None`: no predicted
+    /// crossing, or beyond the estimator's horizon).
+    sigma_m: Option<T>,
+    /// `false` when no crossing was predicted and `pos_m` is the optimal region's centre.
+    predicted: bool,
 }
 
 impl<T: Real> Controller<T> {
@@ -133,6 +159,9 @@ impl<T: Real> Controller<T> {
             last_frame_us: None,
             jump_frames: 0,
             fail_frames: 0,
+            given_up: false,
+            pre_target: None,
+            pre_frames: 0,
         })
     }
 
@@ -170,10 +199,18 @@ impl<T: Real> Controller<T> {
         self.has_plan = false;
         self.phase = Phase::Waiting;
         self.strike = None;
+        self.forget_ball();
+    }
+
+    /// Drops the track: the estimator, the failure counts, the pre-positioning target.
+    fn forget_ball(&mut self) {
         self.est.reset();
         self.last_frame_us = None;
         self.jump_frames = 0;
         self.fail_frames = 0;
+        self.given_up = false;
+        self.pre_target = None;
+        self.pre_frames = 0;
     }
 
     /// Where every axis should be at `now_us`.
@@ -254,7 +291,20 @@ impl<T: Real> Controller<T> {
                 }
                 None
             }
-            Phase::Return => self.returning(now_us, t),
+            Phase::Return => {
+                // After an unreachable abandon the ball is still watched: a feasible
+                // selection plans a strike from wherever the return is.
+                let ev = if self.given_up {
+                    self.before_hit(now_us, t, fresh)
+                } else {
+                    None
+                };
+                if self.phase == Phase::Return {
+                    ev.or(self.returning(now_us, t))
+                } else {
+                    ev
+                }
+            }
             Phase::EStop => None,
         };
         self.commands(now_us, ev.or(event))
@@ -268,8 +318,11 @@ impl<T: Real> Controller<T> {
         self.has_plan = false;
         self.phase = Phase::Waiting;
         self.strike = None;
-        self.est.reset();
-        self.last_frame_us = None;
+        // Home after a strike or a lost ball: the next frames are a new flight. Home after
+        // an unreachable abandon: the ball is still coming, its track (and bounce) is kept.
+        if !self.given_up {
+            self.forget_ball();
+        }
         Some(ControlEvent::Home)
     }
 
@@ -277,18 +330,31 @@ impl<T: Real> Controller<T> {
         self.last_frame_us.map(|t| now_us.saturating_sub(t))
     }
 
+    /// Gives the ball up and sends the axes home. `Unreachable` keeps the track (the ball is
+    /// still coming: its seen bounce must survive, and a later feasible selection still
+    /// plans); the other reasons drop it. A ball already given up is dropped silently.
     fn abandon(&mut self, now_us: u64, why: AbandonReason) -> Option<ControlEvent> {
-        self.est.reset();
-        self.last_frame_us = None;
-        self.fail_frames = 0;
-        self.jump_frames = 0;
-        if self.phase == Phase::Approach {
-            self.stop(now_us, true);
-            self.phase = Phase::Return;
+        let event = (!self.given_up).then_some(ControlEvent::Abandoned(why));
+        if why == AbandonReason::Unreachable {
+            self.given_up = true;
+            self.fail_frames = 0;
+            self.jump_frames = 0;
+            self.pre_target = None;
+            self.pre_frames = 0;
         } else {
-            self.phase = Phase::Waiting;
+            self.forget_ball();
         }
-        Some(ControlEvent::Abandoned(why))
+        match self.phase {
+            // Already going home.
+            Phase::Return => {}
+            // Moving (a strike or a pre-positioning plan): brake and go home.
+            Phase::Approach | Phase::Tracking if self.has_plan => {
+                self.stop(now_us, true);
+                self.phase = Phase::Return;
+            }
+            _ => self.phase = Phase::Waiting,
+        }
+        event
     }
 
     fn before_hit(&mut self, now_us: u64, t: T, fresh: bool) -> Option<ControlEvent> {
@@ -299,7 +365,7 @@ impl<T: Real> Controller<T> {
         }
         // Lost frames: coast on the plan, then give up.
         let lost = self.lost_for_us(now_us).unwrap_or(0);
-        if self.phase != Phase::Waiting && lost >= self.cfg.give_up_us {
+        if (self.phase != Phase::Waiting || self.given_up) && lost >= self.cfg.give_up_us {
             return self.abandon(now_us, AbandonReason::LostFrames);
         }
         if !fresh || lost >= self.cfg.coast_us {
@@ -309,22 +375,27 @@ impl<T: Real> Controller<T> {
         if !quality.usable() {
             return None;
         }
-        let mut event = None;
-        if self.phase == Phase::Waiting {
-            self.phase = Phase::Tracking;
-            event = Some(ControlEvent::Tracking);
-        }
         // Committed: no more re-planning close to the hit.
         if self.phase == Phase::Approach && self.plan.t_hit_s() - t < self.cfg.commit_s {
-            return event;
+            return None;
         }
         let Ok(now) = self.est.predict(now_us) else {
-            return event;
+            return None;
         };
         let ball = now.state;
-        // A ball moving away from the robot (returned, or never coming) is gone.
-        if ball.vel.y >= T::zero() {
-            return self.abandon(now_us, AbandonReason::BallGone).or(event);
+        // A ball moving away from the robot (returned, or never coming) or past its end is
+        // gone; one that was never tracked is only forgotten.
+        if ball.vel.y >= T::zero() || self.ball_passed(&ball) {
+            if self.phase == Phase::Waiting && !self.given_up {
+                self.forget_ball();
+                return None;
+            }
+            return self.abandon(now_us, AbandonReason::BallGone);
+        }
+        let mut event = None;
+        if self.phase == Phase::Waiting && !self.given_up {
+            self.phase = Phase::Tracking;
+            event = Some(ControlEvent::Tracking);
         }
         let (select, robot) = self.selection_inputs(self.reference(now_us));
         let choice = select_strike(
@@ -368,6 +439,9 @@ impl<T: Real> Controller<T> {
                     }
                 }
                 self.jump_frames = 0;
+                self.given_up = false;
+                self.pre_target = None;
+                self.pre_frames = 0;
                 self.issue(plan, now_us);
                 self.strike = Some(StrikeInfo {
                     t_hit_us,
@@ -381,24 +455,183 @@ impl<T: Real> Controller<T> {
                 Some(ControlEvent::Planned)
             }
             Err(_) => {
-                self.fail_frames = self.fail_frames.saturating_add(1);
-                if self.ball_passed(&ball) {
-                    return self.abandon(now_us, AbandonReason::BallGone).or(event);
-                }
                 // With a strike planned, keep it: the plan was feasible when it was made and
                 // stays within the limits; a selection failing late in the approach (the
                 // strategies' reach bound assumes a start from rest) does not drop it.
-                // Without one, keep trying while the ball comes; give up after
-                // `abandon_frames` failures once the ball is over the robot's half.
-                if self.phase == Phase::Tracking
-                    && self.fail_frames >= self.cfg.abandon_frames
-                    && self.est.own_half_bounce_seen()
-                {
-                    return self.abandon(now_us, AbandonReason::Unreachable).or(event);
+                // Given up already: keep watching (the axes go or stay home).
+                if self.phase == Phase::Approach || self.given_up {
+                    return event;
                 }
-                event
+                if self.est.own_half_bounce_seen() && self.below_reach(&ball) {
+                    return self.abandon(now_us, AbandonReason::BallGone).or(event);
+                }
+                self.refused(now_us, &now, robot.current).or(event)
             }
         }
+    }
+
+    /// A refused selection while tracking: abandon on a confident prediction (after
+    /// `abandon_frames` in a row, once the robot-half bounce was seen), else pre-position.
+    fn refused(
+        &mut self,
+        now_us: u64,
+        now: &Estimate<T>,
+        current: [AxisState<T>; AXES],
+    ) -> Option<ControlEvent> {
+        let likely = self.likely_strike(now_us, now);
+        let confident = likely
+            .sigma_m
+            .is_some_and(|s| self.cfg.confidence_sigmas * s <= self.cfg.paddle_radius_m);
+        if confident {
+            self.fail_frames = self.fail_frames.saturating_add(1);
+        } else {
+            self.fail_frames = 0;
+        }
+        if confident
+            && self.fail_frames >= self.cfg.abandon_frames
+            && self.est.own_half_bounce_seen()
+        {
+            return self.abandon(now_us, AbandonReason::Unreachable);
+        }
+        // Without a predicted crossing, keep the current target (a prediction flickering
+        // between "no crossing" and a crossing must not swing the axes to the centre).
+        if !likely.predicted && self.pre_target.is_some() {
+            return None;
+        }
+        self.preposition(now_us, likely.pos_m, current)
+    }
+
+    /// Moves the axes toward `target` (frame M, inside the travel) at rest, at most every
+    /// `preposition_frames` refused frames and only when it moved by more than
+    /// `preposition_hysteresis_m`: the time-optimal move within the limits
+    /// ([`plan_strike`] to the target at rest, home there, at its earliest feasible time),
+    /// the wrist at home's angles. `None` when nothing was issued.
+    fn preposition(
+        &mut self,
+        now_us: u64,
+        target: [T; 3],
+        current: [AxisState<T>; AXES],
+    ) -> Option<ControlEvent> {
+        self.pre_frames = self.pre_frames.saturating_add(1);
+        if let Some(cur) = self.pre_target {
+            if self.pre_frames < self.cfg.preposition_frames {
+                return None;
+            }
+            let d2 = cur
+                .iter()
+                .zip(target.iter())
+                .fold(T::zero(), |a, (c, n)| a + (*c - *n) * (*c - *n));
+            if d2 <= self.cfg.preposition_hysteresis_m * self.cfg.preposition_hysteresis_m {
+                return None;
+            }
+        }
+        let [x, y, z] = target;
+        let [_, _, _, s, p] = self.cfg.home;
+        let pose = [x, y, z, s, p];
+        let input = StrikeInput::new(current, pose, [T::zero(); AXES], lit(1e-3))
+            .with_home(pose)
+            .with_follow_through_s(T::zero());
+        let plan = match plan_strike(&input, &self.cfg.limits) {
+            Err(PlanError::TimeInfeasible {
+                earliest_t_hit_s, ..
+            }) => {
+                let t = lit::<T>(earliest_t_hit_s);
+                plan_strike(&input.with_t_hit_s(t), &self.cfg.limits)
+                    .or_else(|_| {
+                        plan_strike(
+                            &input.with_t_hit_s(t * lit(1.001) + lit(1e-4)),
+                            &self.cfg.limits,
+                        )
+                    })
+                    .or_else(|_| plan_stop(&current, Some(pose), &self.cfg.limits))
+            }
+            other => other,
+        };
+        let plan = plan.ok()?;
+        self.issue(plan, now_us);
+        self.pre_target = Some(target);
+        self.pre_frames = 0;
+        Some(ControlEvent::Prepositioned)
+    }
+
+    /// Where the strike is most likely, from the prediction `now` (at `now_us`): the
+    /// predicted crossing of the strategy's strike plane on the post-bounce path — z =
+    /// `z_m` rising (fixed height), the bottom of the optimal region rising (fuzzy), the
+    /// plane Y_M = `y_m` coming toward the robot (virtual plane); once the robot-half
+    /// bounce was seen, the next crossing either way — clamped into the travel box, with
+    /// the estimator's largest position σ predicted to that time. Without a crossing (or
+    /// a prediction beyond the estimator's horizon): the optimal region's centre, no σ.
+    fn likely_strike(&self, now_us: u64, now: &Estimate<T>) -> Likely<T> {
+        let region = &self.cfg.select.region;
+        let half = lit::<T>(0.5);
+        let mut centre = (region.pos_min_m + region.pos_max_m) * half;
+        let seen = self.est.own_half_bounce_seen();
+        let after = (!seen).then_some(BounceSelector::OwnHalf);
+        let plane = match self.cfg.strategy {
+            Strategy::FixedHeight { z_m } => {
+                centre.z = z_m;
+                Plane::Height {
+                    z_m,
+                    direction: Direction::Rising,
+                    after,
+                }
+            }
+            Strategy::Fuzzy(_) => Plane::Height {
+                z_m: region.pos_min_m.z,
+                direction: Direction::Rising,
+                after,
+            },
+            Strategy::VirtualPlane { y_m } => {
+                centre.y = y_m;
+                let y_t = robot_to_table(&Vec3::new(T::zero(), y_m, T::zero())).y;
+                Plane::Y {
+                    y_m: y_t,
+                    direction: Direction::Falling,
+                    after,
+                }
+            }
+        };
+        let plane = if seen {
+            plane.with_direction(match plane {
+                Plane::Height { .. } => Direction::Either,
+                Plane::Y { .. } => Direction::Falling,
+            })
+        } else {
+            plane
+        };
+        let opts = PredictOptions::default()
+            .with_dt_s(lit(0.01))
+            .with_max_steps(150)
+            .with_contact_left_s(now.contact_left_s)
+            .with_time_tol_s(lit(1e-4));
+        let clamp = |p: Vec3<T>| {
+            let [x, y, z, ..] = &self.cfg.limits.axes;
+            [
+                p.x.max(x.min).min(x.max),
+                p.y.max(y.min).min(y.max),
+                p.z.max(z.min).min(z.max),
+            ]
+        };
+        let crossing = predict_crossing(&now.state, T::zero(), &self.cfg.model, plane, opts);
+        let Ok(Some(c)) = crossing else {
+            return Likely {
+                pos_m: clamp(centre),
+                sigma_m: None,
+                predicted: false,
+            };
+        };
+        let t_us = now_us.saturating_add(micros(c.dt_s));
+        Likely {
+            pos_m: clamp(table_to_robot(&c.state.pos)),
+            sigma_m: self.est.predict(t_us).ok().map(|e| e.pos_sigma_m),
+            predicted: true,
+        }
+    }
+
+    /// `true` when the ball, after its robot-half bounce, is falling below the lowest
+    /// strike height (the Z travel's bottom): no strategy can reach it any more.
+    fn below_reach(&self, ball: &BallState<T>) -> bool {
+        ball.vel.z < T::zero() && ball.pos.z < self.cfg.limits.z().min
     }
 
     /// The selection's parameters and robot for a selection from the reference `current`:

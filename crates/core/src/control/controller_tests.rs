@@ -283,3 +283,226 @@ fn f32_controller_strikes() {
         (ball - paddle).norm()
     );
 }
+
+/// Like [`run`] (frames at 100 Hz, σ noise, from tick 0), calling `each(controller, tick,
+/// commands, had_frame)` after every tick.
+fn run_observed(
+    cfg: ControllerConfig<f64>,
+    tr: &[BallState<f64>],
+    sigma_m: f64,
+    total_ms: usize,
+    mut each: impl FnMut(&Controller<f64>, usize, &Commands<f64>, bool),
+) -> Vec<Commands<f64>> {
+    let mut c = Controller::new(cfg).expect("valid config");
+    let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+    let t0_us = 5_000_000u64;
+    let mut cmds = Vec::new();
+    for k in 0..total_ms {
+        let now = t0_us + k as u64 * 1000;
+        let frame = (k % 10 == 0 && k < tr.len()).then(|| {
+            let n = Vec3::new(rng.gauss(), rng.gauss(), rng.gauss()) * sigma_m;
+            Observation::new(now, tr[k].pos + n).expect("finite")
+        });
+        let cmd = c.tick(now, frame, false);
+        each(&c, k, &cmd, frame.is_some());
+        cmds.push(cmd);
+    }
+    cmds
+}
+
+/// The likely strike's σ at tick `k` of a run started at 5 s (see [`run_observed`]).
+fn likely_sigma(c: &Controller<f64>, k: usize) -> Option<f64> {
+    let now = 5_000_000u64 + k as u64 * 1000;
+    let e = c.estimator().predict(now).ok()?;
+    c.likely_strike(now, &e).sigma_m
+}
+
+/// Between two ticks (1 ms) no axis moves faster or changes its velocity faster than its
+/// limits allow: a new plan (a re-target, a strike, an abandon) starts where the reference
+/// was.
+fn continuous(cfg: &ControllerConfig<f64>, cmds: &[Commands<f64>]) {
+    for (k, w) in cmds.windows(2).enumerate() {
+        for ((a, b), lim) in w[0]
+            .reference
+            .iter()
+            .zip(w[1].reference.iter())
+            .zip(cfg.limits.axes.iter())
+        {
+            assert!(
+                (b.pos - a.pos).abs() <= lim.vel_max * 1e-3 + 1e-9,
+                "tick {k}: {a:?} -> {b:?}"
+            );
+            assert!(
+                (b.vel - a.vel).abs() <= lim.acc_max * 1e-3 + 1e-9,
+                "tick {k}: {a:?} -> {b:?}"
+            );
+        }
+    }
+}
+
+/// A ball that goes wide and fast: from home, no strike is reachable in time at first.
+fn wide_fast() -> Vec<BallState<f64>> {
+    truth([0.0, 1.2, 0.40], [1.0, -6.0, 0.8], [-20.0, 0.0, 0.0])
+}
+
+#[test]
+fn uncertain_refusals_preposition_then_strike() {
+    // One refusal on a confident prediction after the bounce would abandon.
+    let cfg = ControllerConfig::<f64> {
+        abandon_frames: 1,
+        ..Default::default()
+    };
+    let tr = wide_fast();
+    let limit = cfg.paddle_radius_m / cfg.confidence_sigmas;
+    let mut refused_uncertain = 0;
+    let mut last_plan_sigma = None;
+    let cmds = run_observed(cfg, &tr, 0.002, 1500, |c, k, cmd, _| match cmd.event {
+        Some(ControlEvent::Prepositioned) => {
+            let s = likely_sigma(c, k).expect("a predicted crossing");
+            assert!(
+                s > limit,
+                "tick {k}: refused on a confident prediction, σ {s}"
+            );
+            refused_uncertain += 1;
+        }
+        Some(ControlEvent::Planned) => last_plan_sigma = likely_sigma(c, k),
+        _ => {}
+    });
+    within_limits(&cfg, &cmds);
+    continuous(&cfg, &cmds);
+    assert!(refused_uncertain >= 1, "the first selections are refused");
+    let hit = cmds
+        .iter()
+        .position(|c| c.event == Some(ControlEvent::Hit))
+        .expect("a hit");
+    assert!(
+        !cmds[..hit]
+            .iter()
+            .any(|c| matches!(c.event, Some(ControlEvent::Abandoned(_)))),
+        "abandoned before the strike"
+    );
+    let first_plan = cmds
+        .iter()
+        .position(|c| c.event == Some(ControlEvent::Planned))
+        .expect("planned");
+    let first_pre = cmds
+        .iter()
+        .position(|c| c.event == Some(ControlEvent::Prepositioned))
+        .expect("pre-positioned");
+    assert!(first_pre < first_plan);
+    // The last re-plan was made on a confident prediction, and the paddle meets the ball.
+    let s = last_plan_sigma.expect("σ at the last plan");
+    assert!(s <= limit, "σ at the last plan {s}");
+    let paddle = contact_point(&cmds[hit].reference, cfg.paddle_offset_m);
+    let miss = (tr[hit].pos - paddle).norm();
+    assert!(miss < 0.02, "miss {miss} m");
+}
+
+/// A ball too fast and too wide for the gantry (7 m/s, 1 m/s sideways).
+fn too_fast() -> Vec<BallState<f64>> {
+    truth([0.0, 1.2, 0.40], [1.0, -7.0, 0.8], [-20.0, 0.0, 0.0])
+}
+
+#[test]
+fn confident_unreachable_ball_is_abandoned_and_its_bounce_kept() {
+    let cfg = ControllerConfig::<f64>::default();
+    let tr = too_fast();
+    let limit = cfg.paddle_radius_m / cfg.confidence_sigmas;
+    let mut abandoned = None;
+    let mut bounce_after = Vec::new();
+    let mut events_after = Vec::new();
+    let cmds = run_observed(cfg, &tr, 0.002, 1500, |c, k, cmd, frame| {
+        if cmd.event == Some(ControlEvent::Abandoned(AbandonReason::Unreachable)) {
+            let s = likely_sigma(c, k).expect("a predicted crossing");
+            assert!(s <= limit, "abandoned on an uncertain prediction, σ {s}");
+            assert!(c.estimator().own_half_bounce_seen());
+            abandoned = Some(k);
+        }
+        if let Some(a) = abandoned {
+            if k > a {
+                events_after.extend(cmd.event);
+                // While the ball still comes (frames arrive, it is over the table), the
+                // track and its bounce survive the refused selections.
+                if frame && k < a + 100 {
+                    bounce_after.push(c.estimator().own_half_bounce_seen());
+                }
+            }
+        }
+    });
+    within_limits(&cfg, &cmds);
+    continuous(&cfg, &cmds);
+    let a = abandoned.expect("abandoned as unreachable");
+    assert!(!cmds.iter().any(|c| c.event == Some(ControlEvent::Hit)));
+    assert!(bounce_after.len() >= 5, "{bounce_after:?}");
+    assert!(bounce_after.iter().all(|&b| b), "{bounce_after:?}");
+    // No pre-positioning and no second abandon once given up; home at the end.
+    assert!(
+        !events_after.iter().any(|e| matches!(
+            e,
+            ControlEvent::Prepositioned | ControlEvent::Abandoned(_) | ControlEvent::Tracking
+        )),
+        "after the abandon at tick {a}: {events_after:?}"
+    );
+    let last = cmds.last().expect("ticks");
+    assert_eq!(last.phase, Phase::Waiting);
+    for (s, h) in last.reference.iter().zip(cfg.home.iter()) {
+        assert!((s.pos - h).abs() < 1e-9 && s.vel == 0.0);
+    }
+}
+
+#[test]
+fn uncertain_unreachable_ball_is_not_abandoned() {
+    // The same ball, with a paddle that absorbs nothing: no prediction is ever confident,
+    // so the refusals pre-position until the ball is gone, never "unreachable".
+    let cfg = ControllerConfig::<f64> {
+        paddle_radius_m: 1e-6,
+        ..Default::default()
+    };
+    let tr = too_fast();
+    let cmds = run(cfg, &tr, 0.002, usize::MAX, usize::MAX, 1500);
+    within_limits(&cfg, &cmds.cmds);
+    continuous(&cfg, &cmds.cmds);
+    let events: Vec<ControlEvent> = cmds.cmds.iter().filter_map(|c| c.event).collect();
+    assert!(events.contains(&ControlEvent::Prepositioned));
+    assert!(!events.contains(&ControlEvent::Abandoned(AbandonReason::Unreachable)));
+    assert!(
+        events.contains(&ControlEvent::Abandoned(AbandonReason::BallGone))
+            || events.contains(&ControlEvent::Abandoned(AbandonReason::LostFrames)),
+        "{events:?}"
+    );
+    assert_eq!(cmds.cmds.last().map(|c| c.phase), Some(Phase::Waiting));
+}
+
+#[test]
+fn prepositioning_stays_within_the_limits() {
+    // Balls across and beyond the travel, low, fast: every tick's reference within travel,
+    // speed and acceleration, continuous across re-targets, and at most one re-target per
+    // `preposition_frames` frames.
+    let cfg = ControllerConfig::<f64>::default();
+    let mut moves = 0;
+    for x0 in [-0.6, 0.0, 0.5] {
+        for vx in [-1.6, -0.5, 0.8, 1.6] {
+            for (vy, vz) in [(-5.0, 0.8), (-7.0, 0.3)] {
+                let tr = truth([x0, 1.2, 0.35], [vx, vy, vz], [-20.0, 0.0, 5.0]);
+                let mut frames_since = usize::MAX;
+                let cmds = run_observed(cfg, &tr, 0.002, 1500, |_, k, cmd, frame| {
+                    if frame {
+                        frames_since = frames_since.saturating_add(1);
+                    }
+                    if cmd.event == Some(ControlEvent::Prepositioned) {
+                        assert!(
+                            frames_since >= usize::from(cfg.preposition_frames),
+                            "tick {k}: re-targeted after {frames_since} frames"
+                        );
+                        frames_since = 0;
+                        moves += 1;
+                    }
+                });
+                within_limits(&cfg, &cmds);
+                continuous(&cfg, &cmds);
+                assert_eq!(cmds.last().map(|c| c.phase), Some(Phase::Waiting));
+            }
+        }
+    }
+    assert!(moves >= 10, "pre-positioning moves: {moves}");
+}

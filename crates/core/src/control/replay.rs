@@ -65,6 +65,7 @@ fn event_name(e: Option<ControlEvent>) -> &'static str {
         Some(ControlEvent::Planned) => "planned",
         Some(ControlEvent::Hit) => "hit",
         Some(ControlEvent::Abandoned(_)) => "abandoned",
+        Some(ControlEvent::Prepositioned) => "preposition",
         Some(ControlEvent::Home) => "home",
         Some(ControlEvent::EStop) => "estop",
         Some(ControlEvent::FrameRefused) => "refused",
