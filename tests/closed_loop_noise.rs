@@ -3,11 +3,11 @@
 //! toward the likely strike point and strikes once a selection succeeds
 //! (`docs/control.md`, "Uncertain predictions").
 //!
-//! The estimator is told the camera's noise (`meas_sigma_m` = 5 mm), as a configured robot
-//! would be. Measured on the first 40 real states with seed 2025: both strategies return all
-//! 35 reachable balls; on all 1000 states (seed 0) 96.9 % (fuzzy) and 93.2 % (fixed
-//! height), against 89.1 % and 83.4 % for the controller that abandoned on the first
-//! refusals and reset its estimator.
+//! The default controller, whose estimator adapts its measurement noise online
+//! (`docs/estimation.md`). Measured on the first 40 real states with seed 2025: the fuzzy
+//! strategy returns 33 of its 35 reachable balls (94.3 %), the fixed-height plane 31 of 35
+//! (88.6 %); on all 1000 states (seed 0) 96.5 % and 92.0 %, against 90.6 % and 83.5 % for
+//! the controller that abandoned on the first refusals and reset its estimator.
 
 use pingpong::core::control::ControllerConfig;
 use pingpong::core::strike::Strategy;
@@ -32,9 +32,7 @@ fn run(strategy: Strategy<f64>) -> Vec<TrialRecord> {
         .collect();
     let mut sim = SimConfig::default();
     sim.vision.noise_sigma_m = [NOISE_M; 3];
-    let mut controller = ControllerConfig::default();
-    controller.estimator.meas_sigma_m = NOISE_M;
-    let setup = TrialSetup::new(sim, controller)
+    let setup = TrialSetup::new(sim, ControllerConfig::default())
         .expect("the world and the controller fit")
         .with_strategy(strategy);
     run_trials(&setup, SEED, &incoming, &|_| {})
@@ -45,10 +43,11 @@ fn run(strategy: Strategy<f64>) -> Vec<TrialRecord> {
 
 #[test]
 fn returns_at_5_mm_camera_noise() {
-    // Measured 35 of 35 for both; the bounds are 3 and 8 points below the 1000-state rates.
+    // Measured 94.3 % and 88.6 %; the bounds are the goal at 5 mm (90 %) and 8
+    // points below the fixed height's measured rate.
     for (name, strategy, bound) in [
-        ("fixed-height", Strategy::fixed_height(), 0.85),
-        ("fuzzy", Strategy::default(), 0.94),
+        ("fuzzy", Strategy::default(), 0.90),
+        ("fixed-height", Strategy::fixed_height(), 0.80),
     ] {
         let records = run(strategy);
         for r in &records {
@@ -70,8 +69,8 @@ fn returns_at_5_mm_camera_noise() {
             s.reachable,
             s.misses_reachable
         );
-        // Median strike prediction error: measured 9.0 mm (fuzzy) and 15.2 mm (fixed height)
-        // here, 8.0 and 8.9 mm on the 1000 states; 5.1 / 4.4 mm at 2 mm camera noise.
+        // Median strike prediction error: measured 13.0 mm (fuzzy) and 13.2 mm (fixed
+        // height) here, 9.0 and 10.0 mm on the 1000 states; 5.1 / 4.5 mm at 2 mm noise.
         let strike = s.median_strike_error_m.expect("hits");
         assert!(
             strike < 0.02,

@@ -418,14 +418,12 @@ fn confident_unreachable_ball_is_abandoned_and_its_bounce_kept() {
             assert!(c.estimator().own_half_bounce_seen());
             abandoned = Some(k);
         }
-        if let Some(a) = abandoned {
-            if k > a {
-                events_after.extend(cmd.event);
-                // While the ball still comes (frames arrive, it is over the table), the
-                // track and its bounce survive the refused selections.
-                if frame && k < a + 100 {
-                    bounce_after.push(c.estimator().own_half_bounce_seen());
-                }
+        if let Some(a) = abandoned.filter(|&a| k > a) {
+            events_after.extend(cmd.event);
+            // While the ball still comes (frames arrive, it is over the table), the track
+            // and its bounce survive the refused selections.
+            if frame && k < a + 100 {
+                bounce_after.push(c.estimator().own_half_bounce_seen());
             }
         }
     });
