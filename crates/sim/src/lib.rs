@@ -13,6 +13,8 @@
 //! - [`launcher`]: incoming balls from real states and a parametric launcher;
 //! - [`opponent`]: a simple opponent returning balls for rallies;
 //! - [`referee`]: legal returns, landing points and why a miss was a miss;
+//! - [`replay`]: closed-loop replay of recorded flights (the truth ball on a spline of the
+//!   recording until the paddle touches it, the recorded frames as the camera's);
 //! - [`run_config`]: the run configuration (TOML) shared by the CLI and the Python package;
 //! - [`rng`]: the seeded, value-stable random streams;
 //! - [`states`]: loader of DeepMind's real post-hit ball states (JSON);
@@ -31,6 +33,7 @@ pub mod launcher;
 pub mod opponent;
 pub mod paddle;
 pub mod referee;
+pub mod replay;
 pub mod rng;
 pub mod run_config;
 pub mod states;

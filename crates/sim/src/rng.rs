@@ -20,6 +20,8 @@ pub enum Stream {
     Launcher = 3,
     /// The opponent's returns.
     Opponent = 4,
+    /// The extra noise of replayed camera frames.
+    Replay = 5,
 }
 
 /// xoshiro256++ (Blackman & Vigna), 2^256 − 1 period.

@@ -323,6 +323,8 @@ pub struct TrialRecord {
     pub strategy: &'static str,
     /// The data set's id of a real state.
     pub real_id: Option<u64>,
+    /// The track id of a replayed recorded flight (`crate::replay`).
+    pub track_id: Option<String>,
     /// The incoming ball at t = 0: position, velocity, spin (frame T).
     pub incoming: [[f64; 3]; 3],
     /// `legal`, `not_in_play`, a miss reason (`no_hit`, `net`, …), or `no_verdict`.
@@ -458,6 +460,9 @@ impl Loop {
     /// One world step and one controller tick; returns the step's verdicts and whether the
     /// opponent missed.
     fn step(&mut self, verdicts: &mut Vec<StrokeRecord>) -> Result<bool, TrialError> {
+        if let Some(s) = self.last_strike {
+            self.world.set_replay_spin(s.ball.spin);
+        }
         let out = self.world.step(&self.cmds);
         let mut opponent_missed = false;
         for e in &out.events {
@@ -582,20 +587,40 @@ pub fn run_trial_observed(
     incoming: &Incoming,
     observe: &mut dyn FnMut(&Tick<'_>),
 ) -> Result<TrialRecord, TrialError> {
+    run_trial_with(
+        setup,
+        seed,
+        index,
+        &mut |world| {
+            let launch = match incoming {
+                Incoming::Real(s) => {
+                    let launch = Launch::real(s);
+                    world.launch(launch);
+                    launch
+                }
+                Incoming::Launcher => world.launch_drawn().map_err(TrialError::Launch)?,
+            };
+            Ok((launch, reachability(setup, world.physics(), &launch.state)))
+        },
+        observe,
+    )
+}
+
+/// A trial whose ball `start` puts into play (returning it and the oracle's verdict).
+pub(crate) fn run_trial_with(
+    setup: &TrialSetup,
+    seed: u64,
+    index: u64,
+    start: &mut dyn FnMut(&mut World) -> Result<(Launch, OracleRecord), TrialError>,
+    observe: &mut dyn FnMut(&Tick<'_>),
+) -> Result<TrialRecord, TrialError> {
     let wall = Instant::now();
     let tseed = trial_seed(seed, index);
     let mut sim = setup.sim.clone();
     sim.opponent.enabled = false;
     let mut l = Loop::new(setup, sim, tseed)?;
-    let launch = match incoming {
-        Incoming::Real(s) => {
-            let launch = Launch::real(s);
-            l.world.launch(launch);
-            launch
-        }
-        Incoming::Launcher => l.world.launch_drawn().map_err(TrialError::Launch)?,
-    };
-    let oracle = reachability(setup, l.world.physics(), &launch.state);
+    let (launch, oracle) = start(&mut l.world)?;
+    let track_id = l.world.replay().map(|r| r.track_id.clone());
     let dt_s = setup.sim.dt_s();
     let max_steps = (setup.max_time_s / dt_s).ceil() as u64;
     let mut verdicts = Vec::with_capacity(2);
@@ -621,6 +646,7 @@ pub fn run_trial_observed(
         seed: tseed,
         strategy: setup.controller.strategy.kind().name(),
         real_id: launch.real_id,
+        track_id,
         incoming: [arr(&s.pos), arr(&s.vel), arr(&s.spin)],
         verdict: verdict.map_or("no_verdict", |v| v.label()),
         legal: verdict == Some(Verdict::Legal),
@@ -654,10 +680,56 @@ pub fn reachability(
     physics: &TruthPhysics,
     state: &BallState<f64>,
 ) -> OracleRecord {
+    reachability_of(
+        setup,
+        &mut TruthBall::new(*state, 0.0, physics, &setup.sim.ball),
+    )
+}
+
+/// The truth ball as the oracle flies it, without the paddle, from world t = 0.
+pub trait OracleBall {
+    /// Advances from `t0_s` to `t1_s` (as [`TruthBall::advance`] without the paddle).
+    fn advance(
+        &mut self,
+        t0_s: f64,
+        t1_s: f64,
+        trace: &mut Vec<(f64, Vec3<f64>)>,
+        events: &mut Vec<crate::truth_ball::BallEvent>,
+    );
+    /// The state now.
+    fn state(&self) -> &BallState<f64>;
+    /// `false` after a terminal event.
+    fn alive(&self) -> bool;
+    /// Sliding on the table after a bounce.
+    fn in_table_contact(&self) -> bool;
+}
+
+impl OracleBall for TruthBall {
+    fn advance(
+        &mut self,
+        t0_s: f64,
+        t1_s: f64,
+        trace: &mut Vec<(f64, Vec3<f64>)>,
+        events: &mut Vec<crate::truth_ball::BallEvent>,
+    ) {
+        TruthBall::advance(self, t0_s, t1_s, None, trace, events);
+    }
+    fn state(&self) -> &BallState<f64> {
+        TruthBall::state(self)
+    }
+    fn alive(&self) -> bool {
+        TruthBall::alive(self)
+    }
+    fn in_table_contact(&self) -> bool {
+        TruthBall::in_table_contact(self)
+    }
+}
+
+/// [`reachability`] of any truth path (a replay's: `crate::replay`).
+pub fn reachability_of(setup: &TrialSetup, ball: &mut dyn OracleBall) -> OracleRecord {
     let cfg = &setup.controller;
     let lim = &cfg.limits;
     let dt = setup.oracle.step_s.max(1e-4);
-    let mut ball = TruthBall::new(*state, 0.0, physics, &setup.sim.ball);
     let mut trace = Vec::with_capacity(16);
     let mut events = Vec::with_capacity(4);
     let mut rec = OracleRecord {
@@ -680,7 +752,7 @@ pub fn reachability(
         let t1 = t + dt;
         trace.clear();
         events.clear();
-        ball.advance(t, t1, None, &mut trace, &mut events);
+        ball.advance(t, t1, &mut trace, &mut events);
         t = t1;
         for e in &events {
             match e.kind {

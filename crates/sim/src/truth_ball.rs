@@ -247,6 +247,12 @@ impl TruthBall {
         self.alive = true;
     }
 
+    /// Puts the ball at `state` at world time `t_s` (a replayed recording carries it).
+    pub fn place(&mut self, state: BallState<f64>, t_s: f64) {
+        self.set_state(state);
+        self.t_s = t_s;
+    }
+
     /// Advances to `t_end_s` (the end of the world step that began at `t_step_s`),
     /// sub-stepped. `trace` receives `(t, position)` at every sub-step end and event;
     /// `events` receives the events.

@@ -27,6 +27,7 @@ use crate::launcher::{Launch, LaunchError, Launcher};
 use crate::opponent::{Opponent, OpponentAction};
 use crate::paddle::PaddleMotion;
 use crate::referee::{Referee, StepView, StrokeRecord};
+use crate::replay::{Replay, ReplayRun};
 use crate::rng::{Rng, Stream};
 use crate::truth_ball::{BallEvent, PaddleInStep, TruthBall, TruthPhysics};
 use crate::vision::occlusion::Occluders;
@@ -95,6 +96,7 @@ pub struct World {
     ball_events: Vec<BallEvent>,
     limit_events: Vec<LimitEvent>,
     verdicts: Vec<StrokeRecord>,
+    replay: Option<ReplayRun>,
 }
 
 impl core::fmt::Debug for World {
@@ -159,6 +161,7 @@ impl World {
             ball_events: Vec::with_capacity(8),
             limit_events: Vec::with_capacity(8),
             verdicts: Vec::with_capacity(2),
+            replay: None,
         })
     }
 
@@ -251,6 +254,43 @@ impl World {
         self.pending.push(WorldEvent::Launch(launch));
     }
 
+    /// Puts a recorded flight into play now (`crate::replay`): the truth ball follows its
+    /// spline and the camera delivers its frames until the paddle touches the ball. The
+    /// world's clock must be at 0 (the replay's first frame).
+    pub fn launch_replay(&mut self, replay: &Replay) -> Launch {
+        let state = replay.state(0.0, Vec3::zeros());
+        let launch = Launch {
+            state,
+            aimed_bounce: None,
+            real_id: None,
+        };
+        self.launch(launch);
+        self.replay = Some(ReplayRun::new(
+            replay,
+            &self.cfg.vision,
+            Rng::stream(self.seed, Stream::Replay),
+        ));
+        launch
+    }
+
+    /// The spin a replayed ball gets from the physics at the handover (the controller's
+    /// estimate; ignored when no replay is being scripted).
+    pub fn set_replay_spin(&mut self, spin: Vec3<f64>) {
+        if let Some(r) = self.replay.as_mut() {
+            r.set_spin(spin);
+        }
+    }
+
+    /// The replay in play, if any.
+    pub fn replay(&self) -> Option<&Replay> {
+        self.replay.as_ref().map(ReplayRun::replay)
+    }
+
+    /// `true` while a replayed recording carries the truth ball.
+    pub fn replay_scripted(&self) -> bool {
+        self.replay.as_ref().is_some_and(ReplayRun::scripted)
+    }
+
     /// Draws a ball from the parametric launcher and puts it into play.
     pub fn launch_drawn(&mut self) -> Result<Launch, LaunchError> {
         let l = self.launcher.draw()?;
@@ -288,7 +328,30 @@ impl World {
 
         // 2. The ball.
         let ball_alive = self.ball.as_ref().is_some_and(|b| b.alive());
+        let mut scripted = false;
         if let Some(ball) = self.ball.as_mut().filter(|b| b.alive()) {
+            let paddle = PaddleInStep {
+                motion: &motion,
+                shape: self.gantry.paddle_shape(),
+            };
+            if let Some(run) = self.replay.as_mut().filter(|r| r.scripted()) {
+                match run.step(
+                    t0_s,
+                    t1_s,
+                    self.cfg.ball.substeps,
+                    &paddle,
+                    ball,
+                    &mut self.trace,
+                    &mut self.ball_events,
+                ) {
+                    Some(handover) => {
+                        *ball = TruthBall::new(handover, t0_s, &self.physics, &self.cfg.ball);
+                    }
+                    None => scripted = true,
+                }
+            }
+        }
+        if let Some(ball) = self.ball.as_mut().filter(|b| b.alive() && !scripted) {
             self.trace.push((ball.t_s(), ball.state().pos));
             let paddle = PaddleInStep {
                 motion: &motion,
@@ -319,11 +382,21 @@ impl World {
             occ.update(&self.physics.table, &self.gantry);
         }
         let occluders = self.occluders.as_ref();
+        let handover_s = match self.replay.as_mut() {
+            Some(run) => {
+                run.deliver(t1_us, &mut self.out.frames, &mut self.out.frame_truth);
+                if scripted { Some(f64::INFINITY) } else { Some(t0_s) }
+            }
+            None => None,
+        };
         self.vision.step(
             t0_us,
             t1_us,
             |t| {
-                if !ball_alive || end_of_life.is_some_and(|te| t > te) {
+                if !ball_alive
+                    || end_of_life.is_some_and(|te| t > te)
+                    || handover_s.is_some_and(|th| t <= th)
+                {
                     return None;
                 }
                 interpolate(history, t)

@@ -7,6 +7,7 @@
 //!                     [--latency-ms L] [--jitter-ms J] [--drop P] [--outliers P] [--threads N]
 //!                     --json OUT
 //! pingpong-sim trials --launcher --limit N … --json OUT
+//! pingpong-sim trials --tracks FILE [--fit-table] [--limit N] … --json OUT
 //! pingpong-sim rally --seed S --max-strokes N [--strategy …] [--json OUT]
 //! pingpong-sim --config FILE.toml trials|rally …
 //! ```
@@ -38,6 +39,7 @@ use pingpong_sim::run_config::{
     HEIGHT_M_RANGE, JITTER_MS_RANGE, LATENCY_MS_RANGE, NOISE_MM_RANGE, PIXEL_NOISE_PX_RANGE,
     PLANE_Y_M_RANGE, PROBABILITY_RANGE, RunConfig, RunConfigError, StrategyName,
 };
+use pingpong_sim::replay::{Replay, load_replays, run_replay_trials};
 use pingpong_sim::states::load_states;
 use pingpong_sim::trial::{
     Incoming, TrialError, TrialRecord, TrialSetup, run_rally, run_trials, summarise,
@@ -127,7 +129,7 @@ struct WorldArgs {
 }
 
 #[derive(Args, Debug)]
-#[command(group(clap::ArgGroup::new("source").required(true).args(["states", "launcher"])))]
+#[command(group(clap::ArgGroup::new("source").required(true).args(["states", "launcher", "tracks"])))]
 struct TrialsArgs {
     /// Real ball states (DeepMind's JSON format), one trial per state.
     #[arg(long, value_name = "FILE")]
@@ -135,6 +137,13 @@ struct TrialsArgs {
     /// Balls from the world's parametric launcher instead (needs --limit).
     #[arg(long, requires = "limit")]
     launcher: bool,
+    /// Recorded flights (CSV or JSON, docs/real-flights.md) replayed closed loop, one trial
+    /// per flight; extra camera noise only with --noise-mm.
+    #[arg(long, value_name = "FILE")]
+    tracks: Option<PathBuf>,
+    /// With --tracks: fit the table plane from the recorded bounces and apply it.
+    #[arg(long = "fit-table", requires = "tracks")]
+    fit_table: bool,
     /// Run at most N trials (the first N states).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
     limit: Option<u64>,
@@ -251,6 +260,7 @@ fn parse_plane_y(s: &str) -> Result<f64, String> {
 enum CliError {
     Config(PathBuf, ConfigFileError),
     States(PathBuf, pingpong_sim::states::LoadError),
+    Tracks(PathBuf, pingpong_sim::tracks::TrackError),
     Output(PathBuf, std::io::Error),
     Trial(TrialError),
     Threads(String),
@@ -262,6 +272,7 @@ impl std::fmt::Display for CliError {
         match self {
             CliError::Config(p, e) => write!(f, "--config {}: {e}", p.display()),
             CliError::States(p, e) => write!(f, "{}: {e}", p.display()),
+            CliError::Tracks(p, e) => write!(f, "{}: {e}", p.display()),
             CliError::Output(p, e) => write!(f, "cannot write {}: {e}", p.display()),
             CliError::Trial(e) => write!(f, "{e}"),
             CliError::Threads(e) => write!(f, "thread pool: {e}"),
@@ -363,7 +374,36 @@ fn write_json(
 fn trials(a: &TrialsArgs, file: &RunConfig) -> Result<(), CliError> {
     let cfg = overridden(file, &a.world);
     let seed = a.seed.unwrap_or(cfg.sim.seed);
+    let replays = match &a.tracks {
+        Some(p) => {
+            let radius = cfg.sim_config().ball.model().ball.radius_m;
+            let loaded = load_replays(p, a.fit_table, radius)
+                .map_err(|e| CliError::Tracks(p.clone(), e))?;
+            if let Some(t) = &loaded.table {
+                eprintln!(
+                    "table fit: height {:.1} mm, tilt {:.2}° from {} bounces ({:.1} mm RMS)",
+                    t.height_m * 1e3,
+                    t.tilt_deg,
+                    t.bounces_used,
+                    t.rms_residual_m * 1e3
+                );
+            }
+            let n = a
+                .limit
+                .map_or(loaded.replays.len(), |l| loaded.replays.len().min(l as usize));
+            let sigma = a.world.noise_mm.map_or([0.0; 3], |mm| [mm * 1e-3; 3]);
+            let r: Vec<Replay> = loaded
+                .replays
+                .into_iter()
+                .take(n)
+                .map(|r| r.with_noise(sigma))
+                .collect();
+            Some(r)
+        }
+        None => None,
+    };
     let incoming: Vec<Incoming> = match &a.states {
+        _ if replays.is_some() => Vec::new(),
         Some(p) => {
             let states = load_states(p).map_err(|e| CliError::States(p.clone(), e))?;
             let n = a
@@ -391,7 +431,8 @@ fn trials(a: &TrialsArgs, file: &RunConfig) -> Result<(), CliError> {
         strategies.push(cfg.strategy.name.into());
     }
     strategies.dedup();
-    let total = (incoming.len() * strategies.len()) as u64;
+    let per_strategy = replays.as_ref().map_or(incoming.len(), Vec::len);
+    let total = (per_strategy * strategies.len()) as u64;
     let bar = ProgressBar::new(total);
     bar.set_style(
         ProgressStyle::with_template(
@@ -407,12 +448,12 @@ fn trials(a: &TrialsArgs, file: &RunConfig) -> Result<(), CliError> {
         let setup = base.clone().with_strategy(strategy(*s, &cfg));
         let name = setup.controller.strategy.kind().name();
         bar.set_prefix(name);
-        let offset = (k * incoming.len()) as u64;
+        let offset = (k * per_strategy) as u64;
         let t0 = Instant::now();
-        let results = pool.install(|| {
-            run_trials(&setup, seed, &incoming, &|n| {
-                bar.set_position(offset + n as u64)
-            })
+        let progress = |n: usize| bar.set_position(offset + n as u64);
+        let results = pool.install(|| match &replays {
+            Some(r) => run_replay_trials(&setup, seed, r, &progress),
+            None => run_trials(&setup, seed, &incoming, &progress),
         });
         let wall = t0.elapsed().as_secs_f64();
         let mut records: Vec<TrialRecord> = Vec::with_capacity(results.len());

@@ -1,0 +1,490 @@
+//! Closed-loop replay of recorded flights (`docs/real-flights.md`, "Closed-loop replay").
+//!
+//! A [`Replay`] is one recorded [`Flight`] (frame T, travelling toward −y) put on the sim's
+//! clock: its first frame is at world t = 0.
+//! - **The truth ball** follows a natural cubic spline of the recorded points (one per axis,
+//!   in time: C², zero second derivative at both ends, knots at the frame times, so it passes
+//!   through every recorded point exactly) until the paddle first touches it. The world
+//!   checks the spline's chord of every sub-step against the moving paddle (the same parry
+//!   time of impact as for its own ball); in the world step where a touch is found, or the
+//!   one that runs past the last frame, the sim's physics takes over from the spline's state
+//!   at the step's start: its position and velocity, and the spin of the controller's
+//!   latest strike prediction (its estimate of the incoming spin at the hit), or zero spin
+//!   before the controller has predicted one. The physics then finds the contact itself in
+//!   that step (its path differs from the spline's by micrometres over 1 ms).
+//! - **The recorded bounces** ([`Flight::bounces`]) are the table events of the scripted
+//!   ball (the referee counts them), at their measured touch times.
+//! - **The camera** delivers the recorded points as frames at their own times (so with the
+//!   recording's rate, jitter and gaps), stamped on the camera clock and delivered after the
+//!   camera's latency, plus an optional extra Gaussian noise ([`Replay::noise_sigma_m`],
+//!   none by default: the recording carries its own noise). No drops or outliers are added.
+//!   Only frames taken before the handover are delivered; after it the sim's camera sees the
+//!   sim's ball as in the other trials. [`crate::vision::VisionStats`] counts only the sim
+//!   camera's frames (the replayed ones are in the controller's `frames`).
+//! - **The oracle** ([`crate::trial::reachability_of`]) flies the same script without the
+//!   paddle: the spline to the last frame, then the drawn physics.
+
+use pingpong_core::ball::BallState;
+use pingpong_core::math::Vec3;
+
+use std::collections::VecDeque;
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use rayon::prelude::*;
+
+use crate::config::{BallConfig, VisionConfig};
+use crate::paddle::find_contact;
+use crate::rng::Rng;
+use crate::tracks::{
+    self, Flight, RigidTransform, SplitOptions, TableFit, TrackError, Turn,
+};
+use crate::trial::{TrialError, TrialRecord, TrialSetup, reachability_of, run_trial_with};
+use crate::truth_ball::{BallEvent, BallEventKind, PaddleInStep, TruthBall, TruthPhysics};
+use crate::vision::{FrameTruth, Observation};
+
+/// A natural cubic spline through `(t_i, y_i)`, `t` strictly increasing.
+#[derive(Clone, Debug, PartialEq)]
+struct Spline1 {
+    t: Vec<f64>,
+    y: Vec<f64>,
+    /// Second derivatives at the knots (zero at both ends).
+    m: Vec<f64>,
+}
+
+impl Spline1 {
+    fn new(t: &[f64], y: &[f64]) -> Self {
+        let n = t.len();
+        let mut m = vec![0.0; n];
+        if n >= 3 {
+            // Tridiagonal system for the interior second derivatives (Thomas algorithm).
+            let k = n - 2;
+            let mut diag = vec![0.0; k];
+            let mut upper = vec![0.0; k];
+            let mut rhs = vec![0.0; k];
+            for i in 0..k {
+                let (h0, h1) = (t[i + 1] - t[i], t[i + 2] - t[i + 1]);
+                diag[i] = 2.0 * (h0 + h1);
+                upper[i] = h1;
+                rhs[i] = 6.0 * ((y[i + 2] - y[i + 1]) / h1 - (y[i + 1] - y[i]) / h0);
+            }
+            for i in 1..k {
+                let lower = t[i + 1] - t[i];
+                let w = lower / diag[i - 1];
+                diag[i] -= w * upper[i - 1];
+                rhs[i] -= w * rhs[i - 1];
+            }
+            for i in (0..k).rev() {
+                let next = if i + 1 < k { m[i + 2] } else { 0.0 };
+                m[i + 1] = (rhs[i] - upper[i] * next) / diag[i];
+            }
+        }
+        Self {
+            t: t.to_vec(),
+            y: y.to_vec(),
+            m,
+        }
+    }
+
+    /// Value and first derivative at `t` (the end segments extended as cubics).
+    fn eval(&self, t: f64) -> (f64, f64) {
+        let n = self.t.len();
+        if n == 1 {
+            return (self.y[0], 0.0);
+        }
+        let i = match self.t.partition_point(|&x| x <= t) {
+            0 => 0,
+            j => (j - 1).min(n - 2),
+        };
+        let h = self.t[i + 1] - self.t[i];
+        let (a, b) = ((self.t[i + 1] - t) / h, (t - self.t[i]) / h);
+        let (m0, m1) = (self.m[i], self.m[i + 1]);
+        let (y0, y1) = (self.y[i], self.y[i + 1]);
+        let y = a * y0 + b * y1 + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * h * h / 6.0;
+        let dy = (y1 - y0) / h + (-(3.0 * a * a - 1.0) * m0 + (3.0 * b * b - 1.0) * m1) * h / 6.0;
+        (y, dy)
+    }
+}
+
+/// One recorded flight put on the sim's clock (see the module docs).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Replay {
+    /// The flight's track id.
+    pub track_id: String,
+    /// Frame times, world s (the first at 0).
+    pub t_s: Vec<f64>,
+    /// Recorded ball centres, frame T.
+    pub pos_m: Vec<Vec3<f64>>,
+    /// Recorded table bounces: world time, velocity before and after.
+    pub bounces: Vec<(f64, Vec3<f64>, Vec3<f64>)>,
+    /// Extra camera noise σ per axis, m (default none).
+    pub noise_sigma_m: [f64; 3],
+    axes: [Spline1; 3],
+}
+
+impl Replay {
+    /// The replay of `flight` (already in frame T, toward −y). `None` for a flight of fewer
+    /// than 2 frames.
+    pub fn new(flight: &Flight) -> Option<Self> {
+        let t_rec = flight.track.t_s();
+        let t0 = *t_rec.first()?;
+        if t_rec.len() < 2 {
+            return None;
+        }
+        let t_s: Vec<f64> = t_rec.iter().map(|t| t - t0).collect();
+        let pos_m = flight.track.pos_m().to_vec();
+        let axis = |k: usize| {
+            let y: Vec<f64> = pos_m.iter().map(|p| p[k]).collect();
+            Spline1::new(&t_s, &y)
+        };
+        let axes = [axis(0), axis(1), axis(2)];
+        let bounces = flight
+            .bounces
+            .iter()
+            .map(|b| (b.t_s - t0, b.vel_before_m_s, b.vel_after_m_s))
+            .collect();
+        Some(Self {
+            track_id: flight.track.id().to_string(),
+            t_s,
+            pos_m,
+            bounces,
+            noise_sigma_m: [0.0; 3],
+            axes,
+        })
+    }
+
+    /// The same replay with extra camera noise σ per axis, m.
+    #[must_use]
+    pub fn with_noise(mut self, sigma_m: [f64; 3]) -> Self {
+        self.noise_sigma_m = sigma_m;
+        self
+    }
+
+    /// The last frame's world time, s.
+    pub fn end_s(&self) -> f64 {
+        self.t_s.last().copied().unwrap_or(0.0)
+    }
+
+    /// The spline's position and velocity at world time `t_s`.
+    pub fn at(&self, t_s: f64) -> (Vec3<f64>, Vec3<f64>) {
+        let [x, y, z] = [
+            self.axes[0].eval(t_s),
+            self.axes[1].eval(t_s),
+            self.axes[2].eval(t_s),
+        ];
+        (Vec3::new(x.0, y.0, z.0), Vec3::new(x.1, y.1, z.1))
+    }
+
+    /// The scripted ball's state at `t_s` with `spin`.
+    pub fn state(&self, t_s: f64, spin: Vec3<f64>) -> BallState<f64> {
+        let (p, v) = self.at(t_s);
+        BallState::new(p, v, spin)
+    }
+
+    /// Appends the recorded bounces in `(t0_s, t1_s]` as table events.
+    pub fn bounce_events(&self, t0_s: f64, t1_s: f64, events: &mut Vec<BallEvent>) {
+        for (t, before, after) in &self.bounces {
+            if *t > t0_s && *t <= t1_s {
+                let (p, _) = self.at(*t);
+                events.push(BallEvent {
+                    t_s: *t,
+                    state: BallState::new(p, *before, Vec3::zeros()),
+                    kind: BallEventKind::Table {
+                        after: BallState::new(p, *after, Vec3::zeros()),
+                    },
+                });
+            }
+        }
+    }
+}
+
+/// A replay running in a [`crate::World`]: the script until the handover, and the recorded
+/// frames waiting for their delivery.
+#[derive(Clone, Debug)]
+pub(crate) struct ReplayRun {
+    replay: Replay,
+    /// World time of the handover to physics, s.
+    handover_s: Option<f64>,
+    /// The spin the physics starts with at the handover.
+    spin: Vec3<f64>,
+    /// `(delivery µs, frame, truth)`, in time order.
+    frames: VecDeque<(u64, Observation, FrameTruth)>,
+}
+
+impl ReplayRun {
+    /// The run of `replay` on a camera with `vision`'s latency and clock, extra noise drawn
+    /// from `rng` (one Gaussian triple per frame, always drawn).
+    pub(crate) fn new(replay: &Replay, vision: &VisionConfig, mut rng: Rng) -> Self {
+        let frames = replay
+            .t_s
+            .iter()
+            .zip(&replay.pos_m)
+            .map(|(t, p)| {
+                let s = replay.noise_sigma_m;
+                let noise = Vec3::new(rng.gauss(s[0]), rng.gauss(s[1]), rng.gauss(s[2]));
+                let nominal = (t * 1e6).round() as u64;
+                let t_us = nominal + vision.clock_offset_us;
+                (
+                    nominal + u64::from(vision.latency_us),
+                    Observation {
+                        t_us,
+                        pos: p + noise,
+                    },
+                    FrameTruth {
+                        t_us,
+                        t_exposure_s: *t,
+                        true_pos: *p,
+                        outlier: false,
+                    },
+                )
+            })
+            .collect();
+        Self {
+            replay: replay.clone(),
+            handover_s: None,
+            spin: Vec3::zeros(),
+            frames,
+        }
+    }
+
+    pub(crate) fn replay(&self) -> &Replay {
+        &self.replay
+    }
+
+    /// `true` while the script carries the ball.
+    pub(crate) fn scripted(&self) -> bool {
+        self.handover_s.is_none()
+    }
+
+    /// Sets the spin the physics will start with.
+    pub(crate) fn set_spin(&mut self, spin: Vec3<f64>) {
+        if self.scripted() {
+            self.spin = spin;
+        }
+    }
+
+    /// One world step `(t0_s, t1_s]` of the script: `Some(state at t0_s)` when the physics
+    /// takes over in this step (a paddle touch of the spline's chord, or past the last
+    /// frame); otherwise the sub-step positions go to `trace`, the recorded bounces to
+    /// `events`, and `ball` is placed on the spline at `t1_s`.
+    pub(crate) fn step(
+        &mut self,
+        t0_s: f64,
+        t1_s: f64,
+        substeps: u32,
+        paddle: &PaddleInStep<'_>,
+        ball: &mut TruthBall,
+        trace: &mut Vec<(f64, Vec3<f64>)>,
+        events: &mut Vec<BallEvent>,
+    ) -> Option<BallState<f64>> {
+        if !self.scripted() {
+            return None;
+        }
+        let r = ball.physics().ball.radius_m;
+        let n = substeps.max(1);
+        let span = t1_s - t0_s;
+        let touch = t1_s > self.replay.end_s()
+            || (1..=n).any(|k| {
+                let (a, b) = (
+                    span * f64::from(k - 1) / f64::from(n),
+                    span * f64::from(k) / f64::from(n),
+                );
+                let (p0, p1) = (self.replay.at(t0_s + a).0, self.replay.at(t0_s + b).0);
+                find_contact(paddle.motion, paddle.shape, r, &p0, &p1, a, b).is_some()
+            });
+        if touch {
+            self.handover_s = Some(t0_s);
+            self.frames.retain(|(_, _, f)| f.t_exposure_s < t0_s);
+            return Some(self.replay.state(t0_s, self.spin));
+        }
+        trace.push((t0_s, self.replay.at(t0_s).0));
+        for k in 1..=n {
+            let t = t0_s + span * f64::from(k) / f64::from(n);
+            trace.push((t, self.replay.at(t).0));
+        }
+        self.replay.bounce_events(t0_s, t1_s, events);
+        ball.place(self.replay.state(t1_s, self.spin), t1_s);
+        None
+    }
+
+    /// Appends the recorded frames delivered in `(t0_us, t1_us]` (world µs).
+    pub(crate) fn deliver(
+        &mut self,
+        t1_us: u64,
+        out: &mut Vec<Observation>,
+        truth: &mut Vec<FrameTruth>,
+    ) {
+        while let Some((d, o, f)) = self.frames.front().copied() {
+            if d > t1_us {
+                break;
+            }
+            self.frames.pop_front();
+            out.push(o);
+            truth.push(f);
+        }
+    }
+}
+
+/// The truth ball of the oracle for a replay: the script to its last frame, then physics.
+pub(crate) struct ScriptedOracleBall<'a> {
+    replay: &'a Replay,
+    physics: TruthPhysics,
+    cfg: &'a BallConfig,
+    state: BallState<f64>,
+    ball: Option<TruthBall>,
+}
+
+impl<'a> ScriptedOracleBall<'a> {
+    pub(crate) fn new(replay: &'a Replay, physics: &TruthPhysics, cfg: &'a BallConfig) -> Self {
+        Self {
+            replay,
+            physics: *physics,
+            cfg,
+            state: replay.state(0.0, Vec3::zeros()),
+            ball: None,
+        }
+    }
+}
+
+impl crate::trial::OracleBall for ScriptedOracleBall<'_> {
+    fn advance(
+        &mut self,
+        t0_s: f64,
+        t1_s: f64,
+        trace: &mut Vec<(f64, Vec3<f64>)>,
+        events: &mut Vec<BallEvent>,
+    ) {
+        if self.ball.is_none() && t1_s > self.replay.end_s() {
+            self.ball = Some(TruthBall::new(
+                self.replay.state(t0_s, Vec3::zeros()),
+                t0_s,
+                &self.physics,
+                self.cfg,
+            ));
+        }
+        match self.ball.as_mut() {
+            Some(b) => {
+                b.advance(t0_s, t1_s, None, trace, events);
+                self.state = *b.state();
+            }
+            None => {
+                self.replay.bounce_events(t0_s, t1_s, events);
+                self.state = self.replay.state(t1_s, Vec3::zeros());
+            }
+        }
+    }
+    fn state(&self) -> &BallState<f64> {
+        &self.state
+    }
+    fn alive(&self) -> bool {
+        self.ball.as_ref().is_none_or(TruthBall::alive)
+    }
+    fn in_table_contact(&self) -> bool {
+        self.ball.as_ref().is_some_and(TruthBall::in_table_contact)
+    }
+}
+
+/// Recorded flights ready for replay.
+#[derive(Clone, Debug)]
+pub struct LoadedReplays {
+    /// One per flight of at least 2 frames, in the file's order.
+    pub replays: Vec<Replay>,
+    /// The table fit applied (`fit_table`).
+    pub table: Option<TableFit>,
+}
+
+/// Loads `path` ([`tracks::load_tracks`]), splits it into flights, applies the table fit
+/// when `fit_table` (ball radius `radius_m`), and turns the flights toward −y
+/// ([`Turn::Auto`]).
+///
+/// # Errors
+/// The loader's and the table fit's errors.
+pub fn load_replays(
+    path: impl AsRef<Path>,
+    fit_table: bool,
+    radius_m: f64,
+) -> Result<LoadedReplays, TrackError> {
+    let set = tracks::load_tracks(path)?;
+    let split = tracks::split_flights(&set.tracks, &SplitOptions::default());
+    let table = if fit_table {
+        Some(tracks::fit_table(&split.flights, radius_m)?)
+    } else {
+        None
+    };
+    let transform = table
+        .as_ref()
+        .map_or_else(RigidTransform::identity, |t| t.transform.clone());
+    let flights = tracks::apply_to_flights(&split.flights, &transform, Turn::Auto);
+    Ok(LoadedReplays {
+        replays: flights.iter().filter_map(Replay::new).collect(),
+        table,
+    })
+}
+
+/// One closed-loop trial of `replay` (trial `index` of a run seeded `seed`).
+///
+/// # Errors
+/// As [`crate::trial::run_trial`].
+pub fn run_replay_trial(
+    setup: &TrialSetup,
+    seed: u64,
+    index: u64,
+    replay: &Replay,
+) -> Result<TrialRecord, TrialError> {
+    run_trial_with(
+        setup,
+        seed,
+        index,
+        &mut |world| {
+            let launch = world.launch_replay(replay);
+            let mut ball = ScriptedOracleBall::new(replay, world.physics(), &setup.sim.ball);
+            Ok((launch, reachability_of(setup, &mut ball)))
+        },
+        &mut |_| {},
+    )
+}
+
+/// [`run_replay_trial`] for every replay (trial `i` with `replays[i]`) on rayon's pool;
+/// `progress` is called after each trial. Results are in trial order.
+pub fn run_replay_trials(
+    setup: &TrialSetup,
+    seed: u64,
+    replays: &[Replay],
+    progress: &(dyn Fn(usize) + Sync),
+) -> Vec<Result<TrialRecord, TrialError>> {
+    let done = AtomicUsize::new(0);
+    replays
+        .par_iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let out = run_replay_trial(setup, seed, i as u64, r);
+            progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+            out
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_spline_passes_through_the_knots_and_is_c2() {
+        let t = [0.0, 0.008, 0.016, 0.030, 0.038];
+        let y = [1.0, 0.96, 0.90, 0.75, 0.70];
+        let s = Spline1::new(&t, &y);
+        for (ti, yi) in t.iter().zip(&y) {
+            assert!((s.eval(*ti).0 - yi).abs() < 1e-12);
+        }
+        // Natural ends, and the slope continuous at an interior knot.
+        assert_eq!(s.m[0], 0.0);
+        assert_eq!(s.m[4], 0.0);
+        let e = 1e-9;
+        let (a, b) = (s.eval(0.016 - e).1, s.eval(0.016 + e).1);
+        assert!((a - b).abs() < 1e-5, "{a} {b}");
+        // A straight line is reproduced with its slope.
+        let l = Spline1::new(&t, &t.map(|x| 2.0 - 3.0 * x));
+        let (v, d) = l.eval(0.021);
+        assert!((v - (2.0 - 0.063)).abs() < 1e-12 && (d + 3.0).abs() < 1e-9);
+    }
+}
