@@ -36,9 +36,7 @@ use rayon::prelude::*;
 use crate::config::{BallConfig, VisionConfig};
 use crate::paddle::find_contact;
 use crate::rng::Rng;
-use crate::tracks::{
-    self, Flight, RigidTransform, SplitOptions, TableFit, TrackError, Turn,
-};
+use crate::tracks::{self, Flight, RigidTransform, SplitOptions, TableFit, TrackError, Turn};
 use crate::trial::{TrialError, TrialRecord, TrialSetup, reachability_of, run_trial_with};
 use crate::truth_ball::{BallEvent, BallEventKind, PaddleInStep, TruthBall, TruthPhysics};
 use crate::vision::{FrameTruth, Observation};
@@ -209,12 +207,19 @@ pub(crate) struct ReplayRun {
     spin: Vec3<f64>,
     /// `(delivery µs, frame, truth)`, in time order.
     frames: VecDeque<(u64, Observation, FrameTruth)>,
+    /// Sub-steps per world step of the paddle check.
+    substeps: u32,
 }
 
 impl ReplayRun {
     /// The run of `replay` on a camera with `vision`'s latency and clock, extra noise drawn
     /// from `rng` (one Gaussian triple per frame, always drawn).
-    pub(crate) fn new(replay: &Replay, vision: &VisionConfig, mut rng: Rng) -> Self {
+    pub(crate) fn new(
+        replay: &Replay,
+        ball: &BallConfig,
+        vision: &VisionConfig,
+        mut rng: Rng,
+    ) -> Self {
         let frames = replay
             .t_s
             .iter()
@@ -244,6 +249,7 @@ impl ReplayRun {
             handover_s: None,
             spin: Vec3::zeros(),
             frames,
+            substeps: ball.substeps.max(1),
         }
     }
 
@@ -271,7 +277,6 @@ impl ReplayRun {
         &mut self,
         t0_s: f64,
         t1_s: f64,
-        substeps: u32,
         paddle: &PaddleInStep<'_>,
         ball: &mut TruthBall,
         trace: &mut Vec<(f64, Vec3<f64>)>,
@@ -281,7 +286,7 @@ impl ReplayRun {
             return None;
         }
         let r = ball.physics().ball.radius_m;
-        let n = substeps.max(1);
+        let n = self.substeps;
         let span = t1_s - t0_s;
         let touch = t1_s > self.replay.end_s()
             || (1..=n).any(|k| {
@@ -413,7 +418,7 @@ pub fn load_replays(
     };
     let transform = table
         .as_ref()
-        .map_or_else(RigidTransform::identity, |t| t.transform.clone());
+        .map_or_else(RigidTransform::identity, |t| t.transform);
     let flights = tracks::apply_to_flights(&split.flights, &transform, Turn::Auto);
     Ok(LoadedReplays {
         replays: flights.iter().filter_map(Replay::new).collect(),

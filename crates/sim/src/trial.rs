@@ -606,12 +606,16 @@ pub fn run_trial_observed(
     )
 }
 
+/// Puts a trial's ball into play in its world; returns it and the oracle's verdict.
+pub(crate) type StartTrial<'a> =
+    dyn FnMut(&mut World) -> Result<(Launch, OracleRecord), TrialError> + 'a;
+
 /// A trial whose ball `start` puts into play (returning it and the oracle's verdict).
 pub(crate) fn run_trial_with(
     setup: &TrialSetup,
     seed: u64,
     index: u64,
-    start: &mut dyn FnMut(&mut World) -> Result<(Launch, OracleRecord), TrialError>,
+    start: &mut StartTrial<'_>,
     observe: &mut dyn FnMut(&Tick<'_>),
 ) -> Result<TrialRecord, TrialError> {
     let wall = Instant::now();

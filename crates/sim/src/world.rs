@@ -267,6 +267,7 @@ impl World {
         self.launch(launch);
         self.replay = Some(ReplayRun::new(
             replay,
+            &self.cfg.ball,
             &self.cfg.vision,
             Rng::stream(self.seed, Stream::Replay),
         ));
@@ -338,7 +339,6 @@ impl World {
                 match run.step(
                     t0_s,
                     t1_s,
-                    self.cfg.ball.substeps,
                     &paddle,
                     ball,
                     &mut self.trace,
@@ -385,7 +385,11 @@ impl World {
         let handover_s = match self.replay.as_mut() {
             Some(run) => {
                 run.deliver(t1_us, &mut self.out.frames, &mut self.out.frame_truth);
-                if scripted { Some(f64::INFINITY) } else { Some(t0_s) }
+                if scripted {
+                    Some(f64::INFINITY)
+                } else {
+                    Some(t0_s)
+                }
             }
             None => None,
         };

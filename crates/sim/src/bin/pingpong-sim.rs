@@ -35,11 +35,11 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use pingpong_core::strike::Strategy;
 use pingpong_sim::config::VisionModel;
+use pingpong_sim::replay::{Replay, load_replays, run_replay_trials};
 use pingpong_sim::run_config::{
     HEIGHT_M_RANGE, JITTER_MS_RANGE, LATENCY_MS_RANGE, NOISE_MM_RANGE, PIXEL_NOISE_PX_RANGE,
     PLANE_Y_M_RANGE, PROBABILITY_RANGE, RunConfig, RunConfigError, StrategyName,
 };
-use pingpong_sim::replay::{Replay, load_replays, run_replay_trials};
 use pingpong_sim::states::load_states;
 use pingpong_sim::trial::{
     Incoming, TrialError, TrialRecord, TrialSetup, run_rally, run_trials, summarise,
@@ -377,8 +377,8 @@ fn trials(a: &TrialsArgs, file: &RunConfig) -> Result<(), CliError> {
     let replays = match &a.tracks {
         Some(p) => {
             let radius = cfg.sim_config().ball.model().ball.radius_m;
-            let loaded = load_replays(p, a.fit_table, radius)
-                .map_err(|e| CliError::Tracks(p.clone(), e))?;
+            let loaded =
+                load_replays(p, a.fit_table, radius).map_err(|e| CliError::Tracks(p.clone(), e))?;
             if let Some(t) = &loaded.table {
                 eprintln!(
                     "table fit: height {:.1} mm, tilt {:.2}° from {} bounces ({:.1} mm RMS)",
@@ -388,9 +388,9 @@ fn trials(a: &TrialsArgs, file: &RunConfig) -> Result<(), CliError> {
                     t.rms_residual_m * 1e3
                 );
             }
-            let n = a
-                .limit
-                .map_or(loaded.replays.len(), |l| loaded.replays.len().min(l as usize));
+            let n = a.limit.map_or(loaded.replays.len(), |l| {
+                loaded.replays.len().min(l as usize)
+            });
             let sigma = a.world.noise_mm.map_or([0.0; 3], |mm| [mm * 1e-3; 3]);
             let r: Vec<Replay> = loaded
                 .replays
