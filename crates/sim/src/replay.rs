@@ -17,7 +17,8 @@
 //! - **The camera** delivers the recorded points as frames at their own times (so with the
 //!   recording's rate, jitter and gaps), stamped on the camera clock and delivered after the
 //!   camera's latency, plus an optional extra Gaussian noise ([`Replay::noise_sigma_m`],
-//!   none by default: the recording carries its own noise). No drops or outliers are added.
+//!   none by default: the recording carries its own noise), without a covariance. No drops,
+//!   outliers or occlusions are added.
 //!   Only frames taken before the handover are delivered; after it the sim's camera sees the
 //!   sim's ball as in the other trials. [`crate::vision::VisionStats`] counts only the sim
 //!   camera's frames (the replayed ones are in the controller's `frames`).
@@ -234,6 +235,7 @@ impl ReplayRun {
                     Observation {
                         t_us,
                         pos: p + noise,
+                        cov: None,
                     },
                     FrameTruth {
                         t_us,
