@@ -68,6 +68,8 @@ pub struct ControllerConfig<T: Real> {
     /// (default 0.03).
     pub preposition_hysteresis_m: T,
     /// Without a frame for this long the controller coasts on its plan, µs (default 40 ms).
+    /// Counted from the tick at which the newest frame arrived (not its capture stamp: a
+    /// camera's latency is not a lost frame).
     pub coast_us: u64,
     /// Without a frame for this long it gives up: the track is dropped and the axes go
     /// home, µs (default 150 ms).

@@ -115,7 +115,10 @@ pub struct Controller<T: Real> {
     has_plan: bool,
     hold: [T; AXES],
     strike: Option<StrikeInfo<T>>,
-    last_frame_us: Option<u64>,
+    /// Tick time (µs, the clock of `tick`) at which the newest frame arrived: coasting and
+    /// giving up count from the arrival, not from the frame's capture stamp, so the
+    /// vision latency is not mistaken for lost frames.
+    last_arrival_us: Option<u64>,
     jump_frames: u8,
     fail_frames: u8,
     /// The ball was abandoned as unreachable but is still coming: the track is kept and
@@ -156,7 +159,7 @@ impl<T: Real> Controller<T> {
             has_plan: false,
             hold: cfg.home,
             strike: None,
-            last_frame_us: None,
+            last_arrival_us: None,
             jump_frames: 0,
             fail_frames: 0,
             given_up: false,
@@ -205,7 +208,7 @@ impl<T: Real> Controller<T> {
     /// Drops the track: the estimator, the failure counts, the pre-positioning target.
     fn forget_ball(&mut self) {
         self.est.reset();
-        self.last_frame_us = None;
+        self.last_arrival_us = None;
         self.jump_frames = 0;
         self.fail_frames = 0;
         self.given_up = false;
@@ -276,7 +279,7 @@ impl<T: Real> Controller<T> {
         if let Some(obs) = frame {
             match self.est.update(obs) {
                 Ok(_) => {
-                    self.last_frame_us = Some(obs.t_us);
+                    self.last_arrival_us = Some(now_us);
                     fresh = true;
                 }
                 Err(_) => event = Some(ControlEvent::FrameRefused),
@@ -327,7 +330,7 @@ impl<T: Real> Controller<T> {
     }
 
     fn lost_for_us(&self, now_us: u64) -> Option<u64> {
-        self.last_frame_us.map(|t| now_us.saturating_sub(t))
+        self.last_arrival_us.map(|t| now_us.saturating_sub(t))
     }
 
     /// Gives the ball up and sends the axes home. `Unreachable` keeps the track (the ball is

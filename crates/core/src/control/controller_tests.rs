@@ -195,6 +195,37 @@ fn lost_frames_give_up_and_go_home() {
 }
 
 #[test]
+fn a_late_camera_is_not_a_lost_camera() {
+    // Every frame arrives 60 ms after its capture (longer than coast_us): the controller
+    // still plans and strikes, because frames keep arriving.
+    let cfg = ControllerConfig::<f64> {
+        strategy: Strategy::fixed_height(),
+        ..Default::default()
+    };
+    let tr = incoming();
+    let mut c = Controller::new(cfg).expect("valid config");
+    let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+    let (t0_us, latency_ms) = (5_000_000u64, 60usize);
+    let mut cmds = Vec::new();
+    for k in 0..2500usize {
+        let now = t0_us + k as u64 * 1000;
+        let frame = (k % 10 == 0 && k >= latency_ms && k - latency_ms < tr.len()).then(|| {
+            let captured = k - latency_ms;
+            let n = Vec3::new(rng.gauss(), rng.gauss(), rng.gauss()) * 0.002;
+            Observation::new(now - latency_ms as u64 * 1000, tr[captured].pos + n).expect("finite")
+        });
+        cmds.push(c.tick(now, frame, false));
+    }
+    within_limits(&cfg, &cmds);
+    assert!(cmds.iter().any(|c| c.event == Some(ControlEvent::Hit)));
+    assert!(
+        !cmds
+            .iter()
+            .any(|c| c.event == Some(ControlEvent::Abandoned(AbandonReason::LostFrames)))
+    );
+}
+
+#[test]
 fn estop_brakes_within_limits_and_holds() {
     let cfg = ControllerConfig::<f64>::default();
     let tr = incoming();
