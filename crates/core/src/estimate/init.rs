@@ -84,6 +84,31 @@ pub(crate) struct Fit<T: Real> {
     pub score: T,
 }
 
+/// The quadratic's time basis over the frames from `first` to `newest`:
+/// `φ(o) = (1, τ, τ²/2)` with the normalised time `τ = (t_o − t_newest) / span ∈ [−1, 0]`
+/// (it keeps the normal matrix well conditioned in f32).
+struct Basis<T: Real> {
+    /// From the first to the newest frame, s (> 0).
+    span: T,
+    t_newest_us: u64,
+}
+
+impl<T: Real> Basis<T> {
+    /// `None` for a zero or negative span.
+    fn new(first: &Observation<T>, newest: &Observation<T>) -> Option<Self> {
+        let span_us = newest.t_us.checked_sub(first.t_us)?;
+        (span_us > 0).then(|| Self {
+            span: lit::<T>(span_us as f64 * 1e-6),
+            t_newest_us: newest.t_us,
+        })
+    }
+
+    fn phi(&self, o: &Observation<T>) -> Vector3<T> {
+        let tau = -lit::<T>(self.t_newest_us.saturating_sub(o.t_us) as f64 * 1e-6) / self.span;
+        Vector3::new(T::one(), tau, lit::<T>(0.5) * tau * tau)
+    }
+}
+
 /// The measurement variance of frame `o` per axis: its own covariance's diagonal, or the
 /// estimator's (adapted) `var`, plus the timestamp jitter's `σ_t² v_i²` at velocity `v`.
 fn frame_var<T: Real>(o: &Observation<T>, var: &Vec3<T>, j2: T, v: &Vec3<T>) -> Vec3<T> {
@@ -121,18 +146,8 @@ pub(crate) fn fit<T: Real>(
         .filter(|i| Some(*i) != skip)
         .find_map(|i| frames.get(i).map(|o| (i, *o)))?;
     let first = frames.iter_except(skip).next()?;
-    let span_us = newest.t_us.checked_sub(first.t_us)?;
-    if span_us == 0 {
-        return None;
-    }
-    let span = lit::<T>(span_us as f64 * 1e-6);
-    let half = lit::<T>(0.5);
-    // Normalised time τ ∈ [−1, 0] keeps the normal matrix well conditioned in f32.
-    let phi = |o: &Observation<T>| {
-        let dt_us = newest.t_us.saturating_sub(o.t_us);
-        let tau = -lit::<T>(dt_us as f64 * 1e-6) / span;
-        Vector3::new(T::one(), tau, half * tau * tau)
-    };
+    let basis = Basis::new(first, &newest)?;
+    let (span, phi) = (basis.span, |o: &Observation<T>| basis.phi(o));
     let j2 = params.time_jitter_sigma_s * params.time_jitter_sigma_s;
     let solve = |v: &Vec3<T>, axis: usize| -> Option<AxisFit<T>> {
         let mut n = Matrix3::zeros();
@@ -209,18 +224,8 @@ pub(crate) fn residual_variance<T: Real>(
     if used < usize::from(super::params::MIN_INIT_FRAMES) {
         return None;
     }
-    let first = frames.get(0)?;
-    let newest = frames.get(used - 1)?;
-    let span = lit::<T>(newest.t_us.checked_sub(first.t_us)? as f64 * 1e-6);
-    if span <= T::zero() {
-        return None;
-    }
-    let half = lit::<T>(0.5);
-    let phi = |o: &Observation<T>| {
-        let dt_us = newest.t_us.saturating_sub(o.t_us);
-        let tau = -lit::<T>(dt_us as f64 * 1e-6) / span;
-        Vector3::new(T::one(), tau, half * tau * tau)
-    };
+    let basis = Basis::new(frames.get(0)?, frames.get(used - 1)?)?;
+    let (span, phi) = (basis.span, |o: &Observation<T>| basis.phi(o));
     let mut n = Matrix3::zeros();
     let mut b = Matrix3::zeros();
     for o in frames.iter_except(None) {
