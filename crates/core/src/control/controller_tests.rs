@@ -55,17 +55,32 @@ fn run(
     estop_at_ms: usize,
     total_ms: usize,
 ) -> Run {
+    run_late(cfg, tr, sigma_m, frames_until_ms, estop_at_ms, total_ms, 0)
+}
+
+/// [`run`] with every frame delivered `latency_ms` after its capture (stamped at capture).
+fn run_late(
+    cfg: ControllerConfig<f64>,
+    tr: &[BallState<f64>],
+    sigma_m: f64,
+    frames_until_ms: usize,
+    estop_at_ms: usize,
+    total_ms: usize,
+    latency_ms: usize,
+) -> Run {
     let mut c = Controller::new(cfg).expect("valid config");
     let mut rng = Rng(0x2545_f491_4f6c_dd1d);
     let t0_us = 5_000_000u64;
     let mut cmds = Vec::new();
     for k in 0..total_ms {
         let now = t0_us + k as u64 * 1000;
-        let frame = (k % 10 == 0 && k < frames_until_ms && k < tr.len()).then(|| {
-            let p = tr[k].pos;
-            let n = Vec3::new(rng.gauss(), rng.gauss(), rng.gauss()) * sigma_m;
-            Observation::new(now, p + n).expect("finite")
-        });
+        let frame = k
+            .checked_sub(latency_ms)
+            .filter(|cap| k % 10 == 0 && *cap < frames_until_ms && *cap < tr.len())
+            .map(|cap| {
+                let n = Vec3::new(rng.gauss(), rng.gauss(), rng.gauss()) * sigma_m;
+                Observation::new(t0_us + cap as u64 * 1000, tr[cap].pos + n).expect("finite")
+            });
         cmds.push(c.tick(now, frame, k >= estop_at_ms));
     }
     Run { cmds }
@@ -202,24 +217,11 @@ fn a_late_camera_is_not_a_lost_camera() {
         strategy: Strategy::fixed_height(),
         ..Default::default()
     };
-    let tr = incoming();
-    let mut c = Controller::new(cfg).expect("valid config");
-    let mut rng = Rng(0x2545_f491_4f6c_dd1d);
-    let (t0_us, latency_ms) = (5_000_000u64, 60usize);
-    let mut cmds = Vec::new();
-    for k in 0..2500usize {
-        let now = t0_us + k as u64 * 1000;
-        let frame = (k % 10 == 0 && k >= latency_ms && k - latency_ms < tr.len()).then(|| {
-            let captured = k - latency_ms;
-            let n = Vec3::new(rng.gauss(), rng.gauss(), rng.gauss()) * 0.002;
-            Observation::new(now - latency_ms as u64 * 1000, tr[captured].pos + n).expect("finite")
-        });
-        cmds.push(c.tick(now, frame, false));
-    }
-    within_limits(&cfg, &cmds);
-    assert!(cmds.iter().any(|c| c.event == Some(ControlEvent::Hit)));
+    let r = run_late(cfg, &incoming(), 0.002, usize::MAX, usize::MAX, 2500, 60);
+    within_limits(&cfg, &r.cmds);
+    assert!(r.cmds.iter().any(|c| c.event == Some(ControlEvent::Hit)));
     assert!(
-        !cmds
+        !r.cmds
             .iter()
             .any(|c| c.event == Some(ControlEvent::Abandoned(AbandonReason::LostFrames)))
     );
