@@ -8,11 +8,12 @@
 //! `docs/strike.md`.
 
 use pingpong::core::ball::{BallModel, BallState, Event, Rollout, RolloutOptions};
+use pingpong::core::frames::table_to_robot;
 use pingpong::core::math::Vec2;
 use pingpong::core::plan::GantryLimits;
 use pingpong::core::strike::{
     LandingTarget, ReachCheck, Robot, SelectParams, Strategy, StrategyKind, Strike, StrikeError,
-    select_strike, table_to_robot,
+    select_strike,
 };
 use pingpong::sim::states::load_states;
 use std::collections::BTreeMap;

@@ -6,8 +6,9 @@
 //! iteration cap, and every fallible query returns a typed error. Generic over
 //! [`math::Real`] (`f32` on the firmware, `f64` for analysis).
 //!
-//! Frames: table frame T (origin at the centre of the table top, x across, y along the
-//! length, z up) unless a name says otherwise; robot frame M = T shifted by (0, −1.37, 0).
+//! Frames ([`frames`]): table frame T (origin at the centre of the table top, x across, y
+//! along the length toward the opponent, z up) unless a name says otherwise; robot frame M =
+//! T shifted by (0, −1.37, 0), origin at the centre of the robot's end line.
 //!
 //! Stages, one folder each:
 //! - [`ball`]: ball and table parameters, the flight model, the table-bounce impact map,
@@ -21,6 +22,7 @@ extern crate std;
 pub mod ball;
 pub mod control;
 pub mod estimate;
+pub mod frames;
 pub mod math;
 pub mod motion;
 pub mod plan;

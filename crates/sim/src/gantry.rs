@@ -3,7 +3,7 @@
 //!
 //! # Geometry
 //! Rapier's world frame is the table frame T (z up, gravity −z). The fixed base sits at
-//! the origin of frame M, T point (0, −1.37, 0). Every joint anchor is at its link's
+//! the origin of frame M, T point (0, −1.37, 0) (`pingpong_core::frames`). Every joint anchor is at its link's
 //! origin, so the joint coordinates *are* the axes' positions in frame M and the P link's
 //! origin — the paddle's centre, on both wrist axes — is at (X, Y − 1.37, Z) in T. The
 //! wrist follows the core's racket convention (`strike::racket`): at S = P = 0 the paddle
@@ -36,6 +36,7 @@
 //! the [`LimitMonitor`] counts every step where an axis is beyond its travel (by more than
 //! `travel_tolerance`) or faster than its speed limit (by more than 2 %).
 
+use pingpong_core::frames::ROBOT_ORIGIN_Y_T_M;
 use rapier3d::parry::shape::Cylinder;
 use rapier3d::prelude::*;
 
@@ -287,7 +288,7 @@ impl Gantry {
         };
         world.integration_parameters.dt = dt_s as f32;
         world.integration_parameters.num_solver_iterations = 1;
-        let m_origin = Vector::new(0.0, -1.37, 0.0);
+        let m_origin = Vector::new(0.0, ROBOT_ORIGIN_Y_T_M as f32, 0.0);
         let base = world.insert_body(RigidBodyBuilder::fixed().translation(m_origin));
         let mut bodies = [base; 5];
         let mut joints_h: [Option<MultibodyJointHandle>; 5] = [None; 5];

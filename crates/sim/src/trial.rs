@@ -47,6 +47,7 @@ use pingpong_core::control::{
     DriveStats, Phase, StrikeInfo,
 };
 use pingpong_core::estimate::Observation as CoreObservation;
+use pingpong_core::frames::table_y_to_robot;
 use pingpong_core::math::Vec3;
 use pingpong_core::motion::AxisState;
 use pingpong_core::plan::{AXES, StrikeInput, plan_strike};
@@ -64,9 +65,6 @@ use crate::states::RealState;
 use crate::truth_ball::{BallEventKind, PhysicsRecord, TruthBall, TruthPhysics};
 use crate::vision::VisionStats;
 use crate::world::{World, WorldEvent};
-
-/// The robot's end line in frame T (frame M = T + (0, 1.37, 0)).
-const M_OFFSET_Y: f64 = 1.37;
 
 /// Why a trial could not be run.
 #[derive(Debug)]
@@ -777,7 +775,7 @@ pub fn reachability_of(setup: &TrialSetup, ball: &mut dyn OracleBall) -> OracleR
             continue;
         }
         let b = *ball.state();
-        let m = [b.pos.x, b.pos.y + M_OFFSET_Y, b.pos.z];
+        let m = [b.pos.x, table_y_to_robot(b.pos.y), b.pos.z];
         let inside = (0..3).all(|i| lim.axes[i].contains(m[i], 0.0));
         if !inside {
             continue;

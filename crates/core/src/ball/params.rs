@@ -182,7 +182,7 @@ pub struct Table<T: Real> {
 impl<T: Real> Default for Table<T> {
     fn default() -> Self {
         Self {
-            half_length_m: lit(1.37),
+            half_length_m: lit(crate::frames::TABLE_HALF_LENGTH_M),
             half_width_m: lit(0.7625),
             net_height_m: lit(0.1525),
             net_half_span_m: lit(0.915),

@@ -4,13 +4,14 @@ use super::config::ControllerConfig;
 use super::refine::refine_strike;
 use crate::ball::BallState;
 use crate::estimate::{Estimate, Estimator, Observation};
+use crate::frames::{robot_y_to_table, table_to_robot};
 use crate::math::{Real, Vec3, lit};
 use crate::motion::AxisState;
 use crate::plan::{AXES, PlanError, StrikeInput, StrikeTrajectory, plan_stop, plan_strike};
 use crate::predict::{BounceSelector, Direction, Plane, PredictOptions, predict_crossing};
 use crate::strike::{
     BounceSearch, Robot, SelectParams, Strategy, StrategyKind, StrikeError, StrikeEvaluation,
-    evaluate_strike, robot_to_table, select_strike, table_to_robot,
+    evaluate_strike, select_strike,
 };
 
 /// Frames of the estimator's window.
@@ -586,7 +587,7 @@ impl<T: Real> Controller<T> {
             },
             Strategy::VirtualPlane { y_m } => {
                 centre.y = y_m;
-                let y_t = robot_to_table(&Vec3::new(T::zero(), y_m, T::zero())).y;
+                let y_t = robot_y_to_table(y_m);
                 Plane::Y {
                     y_m: y_t,
                     direction: Direction::Falling,

@@ -5,6 +5,7 @@
 use super::*;
 use crate::ball::{BallModel, Rollout, RolloutOptions};
 use crate::control::ControllerConfig;
+use crate::frames::robot_to_table;
 use std::vec::Vec;
 
 /// A seeded xorshift for frame noise.
@@ -38,7 +39,7 @@ fn truth(p: [f64; 3], v: [f64; 3], w: [f64; 3]) -> Vec<BallState<f64>> {
 fn contact_point(rf: &[AxisState<f64>; 5], offset: f64) -> Vec3<f64> {
     let (s, p) = (rf[3].pos, rf[4].pos);
     let n = Vec3::new(-s.sin() * p.cos(), s.cos() * p.cos(), p.sin());
-    Vec3::new(rf[0].pos, rf[1].pos - 1.37, rf[2].pos) + n * offset
+    robot_to_table(&Vec3::new(rf[0].pos, rf[1].pos, rf[2].pos)) + n * offset
 }
 
 struct Run {

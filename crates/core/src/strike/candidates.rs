@@ -9,33 +9,19 @@
 //! its integration step (safeguarded Newton on an RK4 sub-step, not interpolated), so it lies
 //! on the same path the rollout integrates.
 //!
-//! Everything is in frame T; [`table_to_robot`] / [`robot_to_table`] convert positions to and
-//! from the robot frame M (= T shifted by (0, −1.37, 0); same axes, so velocities are equal).
+//! Everything is in frame T; [`crate::frames`] converts positions to and from the robot
+//! frame M.
 
 use super::error::{StrikeError, check_finite, check_finite3};
 use crate::ball::{BallModel, BallState, Event, ModelError, Rollout, RolloutOptions, rk4_step};
+use crate::frames::{robot_y_to_table, table_to_robot};
 use crate::math::{Real, Vec3, lit};
 
 /// Capacity of every candidate array (stage-1 candidates, stage-2 points).
 pub const MAX_CANDIDATES: usize = 16;
 
-/// y of the robot frame's origin in frame T, m: `p_M = p_T − (0, ROBOT_ORIGIN_Y_T_M, 0)`.
-pub const ROBOT_ORIGIN_Y_T_M: f64 = -1.37;
-
 /// Iteration cap of the crossing search inside one step.
 pub const LOCATE_ITERATIONS: u32 = 24;
-
-/// A position in frame T expressed in frame M (`y_M = y_T + 1.37`).
-#[inline]
-pub fn table_to_robot<T: Real>(p_t: &Vec3<T>) -> Vec3<T> {
-    Vec3::new(p_t.x, p_t.y - lit::<T>(ROBOT_ORIGIN_Y_T_M), p_t.z)
-}
-
-/// A position in frame M expressed in frame T (`y_T = y_M − 1.37`).
-#[inline]
-pub fn robot_to_table<T: Real>(p_m: &Vec3<T>) -> Vec3<T> {
-    Vec3::new(p_m.x, p_m.y + lit::<T>(ROBOT_ORIGIN_Y_T_M), p_m.z)
-}
 
 /// A point of the predicted path: the time, the state (frame T) and the table contact time
 /// left (after a bounce the ball slides on the top for the dwell before it takes off).
@@ -781,7 +767,7 @@ where
     F: FnMut(&RobotBounce<T>, &PathPoint<T>, &PathPoint<T>) -> bool,
 {
     let dwell_end = bounce.t_s + model.bounce.dwell_s;
-    let y_end_t = robot_to_table(&Vec3::new(T::zero(), opts.end_y_robot_m, T::zero())).y;
+    let y_end_t = robot_y_to_table(opts.end_y_robot_m);
     let t_end = bounce.t_s + opts.horizon_s;
     // Bounded by the rollout's step cap.
     for sample in rollout {
@@ -1134,13 +1120,5 @@ mod tests {
             assert!((p.state.pos - q.state.pos).norm() < 1e-7, "{p:?} vs {q:?}");
             assert!((p.t_s - q.t_s).abs() < 1e-8);
         }
-    }
-
-    #[test]
-    fn frames_round_trip() {
-        let p = v3::<f64>(0.3, -0.9, 0.25);
-        let m = table_to_robot(&p);
-        assert!((m.y - 0.47).abs() < 1e-12);
-        assert_eq!(robot_to_table(&m), p);
     }
 }

@@ -23,8 +23,7 @@ pub mod strategy;
 
 pub use candidates::{
     BounceFound, BounceSearch, Candidate, CandidateList, CandidateOptions, Candidates,
-    MAX_CANDIDATES, PathEnd, PathPoint, RobotBounce, post_bounce_candidates, robot_to_table,
-    table_to_robot,
+    MAX_CANDIDATES, PathEnd, PathPoint, RobotBounce, post_bounce_candidates,
 };
 pub use error::StrikeError;
 pub use fuzzy::{fuzzy_decide, fuzzy_decide_fixed};

@@ -152,10 +152,10 @@ impl<T: Real> NetSpec<T> {
         }
     }
 
-    /// Robot frame M = T shifted by (0, −1.37, 0): net at y = 1.37 m.
+    /// Robot frame M ([`crate::frames`]): net at Y_M = 1.37 m.
     pub fn robot_frame() -> Self {
         Self {
-            plane_y_m: lit(1.37),
+            plane_y_m: crate::frames::table_y_to_robot(T::zero()),
             ..Self::table_frame()
         }
     }

@@ -18,7 +18,7 @@
 
 use super::candidates::{
     Candidate, CandidateList, CandidateOptions, Crossing, MAX_CANDIDATES, PathEnd, RobotBounce,
-    points_along, robot_to_table, scan_path,
+    points_along, scan_path,
 };
 use super::error::{StrikeError, check_finite, check_finite3};
 use super::fuzzy::fuzzy_decide;
@@ -771,7 +771,7 @@ pub struct Strike<T: Real> {
 impl<T: Real> Strike<T> {
     /// The strike point in frame M, m.
     pub fn pos_robot_m(&self) -> Vec3<T> {
-        super::candidates::table_to_robot(&self.ball.pos)
+        crate::frames::table_to_robot(&self.ball.pos)
     }
 
     /// The strike pose `[X, Y, Z, S, P]` (frame M).
@@ -975,9 +975,9 @@ pub fn evaluate_strike<T: Real>(
     check_finite3(&state.pos, "ball position is NaN or infinite")?;
     let crossing = match strategy {
         Strategy::FixedHeight { z_m } => Some(Crossing::RisingHeight(*z_m)),
-        Strategy::VirtualPlane { y_m } => Some(Crossing::PlaneY(
-            robot_to_table(&Vec3::new(T::zero(), *y_m, T::zero())).y,
-        )),
+        Strategy::VirtualPlane { y_m } => {
+            Some(Crossing::PlaneY(crate::frames::robot_y_to_table(*y_m)))
+        }
         Strategy::Fuzzy(_) => None,
     };
     let (cands, crossing) = scan_path(state, t_now, model, &params.candidates, crossing)?;
