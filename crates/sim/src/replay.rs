@@ -30,15 +30,14 @@ use pingpong_core::math::Vec3;
 
 use std::collections::VecDeque;
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-use rayon::prelude::*;
 
 use crate::config::{BallConfig, VisionConfig};
 use crate::paddle::find_contact;
 use crate::rng::Rng;
 use crate::tracks::{self, Flight, RigidTransform, SplitOptions, TableFit, TrackError, Turn};
-use crate::trial::{TrialError, TrialRecord, TrialSetup, reachability_of, run_trial_with};
+use crate::trial::{
+    TrialError, TrialRecord, TrialSetup, par_trials, reachability_of, run_trial_with,
+};
 use crate::truth_ball::{BallEvent, BallEventKind, PaddleInStep, TruthBall, TruthPhysics};
 use crate::vision::{FrameTruth, Observation};
 
@@ -459,16 +458,9 @@ pub fn run_replay_trials(
     replays: &[Replay],
     progress: &(dyn Fn(usize) + Sync),
 ) -> Vec<Result<TrialRecord, TrialError>> {
-    let done = AtomicUsize::new(0);
-    replays
-        .par_iter()
-        .enumerate()
-        .map(|(i, r)| {
-            let out = run_replay_trial(setup, seed, i as u64, r);
-            progress(done.fetch_add(1, Ordering::Relaxed) + 1);
-            out
-        })
-        .collect()
+    par_trials(replays, progress, |i, r| {
+        run_replay_trial(setup, seed, i, r)
+    })
 }
 
 #[cfg(test)]
