@@ -239,6 +239,10 @@ estimator_section! {
     bounce_real_vel_sigma_m_s: f64 => "a number",
     /// A real table's bounce spread, spin, rad/s.
     bounce_real_spin_sigma_rad_s: f64 => "a number",
+    /// Learn the table's bounce online.
+    learn_bounce: bool => "a boolean",
+    /// Memory of the bounce learning, bounces.
+    bounce_memory: u32 => "an integer in [1, 10000]",
     /// Usable: accepted frames needed.
     usable_min_frames: u32 => "an integer in [0, 2^32)",
     /// Usable: rejections in a row allowed.

@@ -406,7 +406,7 @@ impl<T: Real> Controller<T> {
             &self.cfg.strategy,
             &ball,
             T::zero(),
-            &self.cfg.model,
+            self.est.model(),
             &robot,
             &self.cfg.target,
             &select,
@@ -616,7 +616,7 @@ impl<T: Real> Controller<T> {
                 p.z.max(z.min).min(z.max),
             ]
         };
-        let crossing = predict_crossing(&now.state, T::zero(), &self.cfg.model, plane, opts);
+        let crossing = predict_crossing(&now.state, T::zero(), self.est.model(), plane, opts);
         let Ok(Some(c)) = crossing else {
             return Likely {
                 pos_m: clamp(centre),
@@ -675,7 +675,7 @@ impl<T: Real> Controller<T> {
             &self.cfg.strategy,
             &now.state,
             T::zero(),
-            &self.cfg.model,
+            self.est.model(),
             &robot,
             &self.cfg.target,
             &select,

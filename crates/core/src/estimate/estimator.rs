@@ -8,6 +8,7 @@
 //! - Update: position measurement, `R = σ² I + σ_t² v vᵀ` (timestamp jitter), Joseph form;
 //!   gate on the NIS; re-initialisation after `reinit_after` rejections in a row.
 
+use super::bounce_learning::{BounceLearning, BounceSample, fit_takeoff};
 use super::error::EstimateError;
 use super::init::{Frames, residual_variance, robust_fit};
 use super::jacobian::{Mat9, at, process_noise, saltation, set, transition};
@@ -29,6 +30,10 @@ const WIDEN_WITHIN_US: u64 = 60_000;
 /// A bounce traced back from a re-initialisation this close to one the propagation went
 /// through is the same bounce, µs.
 const SAME_BOUNCE_US: u64 = 50_000;
+
+/// A bounce is learned from the frames of this long after its take-off, µs (50 ms: six
+/// frames at 125 Hz, five at 100 Hz).
+const LEARN_AFTER_US: u64 = 50_000;
 
 /// The longest [`Estimator::predict`] horizon, µs.
 pub const MAX_PREDICT_US: u64 = 1_000_000;
@@ -126,6 +131,18 @@ struct Propagated<T: Real> {
     p: Mat9<T>,
     contact_left_s: T,
     bounce: Option<BounceSeen<T>>,
+    /// The first bounce's incoming state, to learn from (its take-off time relative to the
+    /// start of the propagation).
+    bounce_in: Option<LearnPending<T>>,
+}
+
+/// A bounce in the propagation waiting for the frames after its take-off, to learn from.
+#[derive(Clone, Copy, Debug)]
+struct LearnPending<T: Real> {
+    takeoff_us: u64,
+    before: BallState<T>,
+    vel_var: Vec3<T>,
+    spin_var: Vec3<T>,
 }
 
 /// The ball-state estimator: an EKF through the [`BallModel`], fed with timestamped
@@ -142,6 +159,9 @@ pub struct Estimator<T: Real, const N: usize = 16> {
     last_bounce: Option<BounceSeen<T>>,
     /// The camera's measurement noise, adapted across tracks.
     noise: MeasurementNoise<T>,
+    /// The table's bounce, learned across tracks.
+    learning: BounceLearning<T>,
+    learn_pending: Option<LearnPending<T>>,
 }
 
 impl<T: Real, const N: usize> Estimator<T, N> {
@@ -169,6 +189,8 @@ impl<T: Real, const N: usize> Estimator<T, N> {
                 params.noise_memory,
                 params.adapt_noise,
             ),
+            learning: BounceLearning::new(model.bounce, params.bounce_memory, params.learn_bounce),
+            learn_pending: None,
         })
     }
 
@@ -177,7 +199,7 @@ impl<T: Real, const N: usize> Estimator<T, N> {
         &self.params
     }
 
-    /// The ball model.
+    /// The ball model, with the learned bounce map when `learn_bounce` is on.
     pub fn model(&self) -> &BallModel<T> {
         &self.model
     }
@@ -194,6 +216,18 @@ impl<T: Real, const N: usize> Estimator<T, N> {
         self.init_since_us = None;
         self.bounces_seen = 0;
         self.last_bounce = None;
+        self.learn_pending = None;
+    }
+
+    /// The learned bounce (kept across [`reset`](Self::reset), like the noise).
+    pub fn bounce_learning(&self) -> &BounceLearning<T> {
+        &self.learning
+    }
+
+    /// Forgets the learned bounce: back to the configured map (a new table).
+    pub fn reset_bounce_learning(&mut self) {
+        self.learning.clear();
+        self.model.bounce = self.learning.params(&self.model.ball);
     }
 
     /// Table bounces seen since the flight began (the track started or the last
@@ -360,6 +394,7 @@ impl<T: Real, const N: usize> Estimator<T, N> {
         self.init_since_us = since_us;
         self.bounces_seen = 0;
         self.last_bounce = None;
+        self.learn_pending = None;
     }
 
     /// The newest `init_frames` frames after `since_us`.
@@ -463,6 +498,7 @@ impl<T: Real, const N: usize> Estimator<T, N> {
             (ReinitKind::NewFlight, _) => {
                 self.bounces_seen = 0;
                 self.last_bounce = None;
+                self.learn_pending = None;
                 ReinitKind::NewFlight
             }
             _ => {
@@ -568,6 +604,12 @@ impl<T: Real, const N: usize> Estimator<T, N> {
             track.pending_bounce = Some(b);
             track.bounce = Some((b, false));
         }
+        if let Some(lp) = pr.bounce_in {
+            self.learn_pending = Some(LearnPending {
+                takeoff_us: track.t_us.saturating_add(lp.takeoff_us),
+                ..lp
+            });
+        }
         track.t_us = obs.t_us;
         track.x = pr.x;
         track.p = pr.p;
@@ -603,11 +645,51 @@ impl<T: Real, const N: usize> Estimator<T, N> {
                 self.bounces_seen = self.bounces_seen.saturating_add(1);
                 self.last_bounce = Some(b);
             }
+            self.learn_from_takeoff(&track.x, obs.t_us);
             Ok(UpdateOutcome::Accepted { nis })
         } else {
             track.frames_rejected = track.frames_rejected.saturating_add(1);
             track.consecutive_rejections = track.consecutive_rejections.saturating_add(1);
             Ok(UpdateOutcome::Rejected { nis })
+        }
+    }
+}
+
+impl<T: Real, const N: usize> Estimator<T, N> {
+    /// Learns the pending bounce once its take-off is [`LEARN_AFTER_US`] old at `now_us`:
+    /// the take-off velocity from the frames after it ([`fit_takeoff`]), the incoming state
+    /// from the propagation. One try per bounce.
+    fn learn_from_takeoff(&mut self, state: &BallState<T>, now_us: u64) {
+        let Some(lp) = self.learn_pending else { return };
+        if now_us < lp.takeoff_us.saturating_add(LEARN_AFTER_US) {
+            return;
+        }
+        self.learn_pending = None;
+        let mut frames = Frames::new();
+        for o in self.window.iter().filter(|o| o.t_us > lp.takeoff_us) {
+            frames.push(*o);
+        }
+        let Some((vel, vel_var)) = fit_takeoff(
+            &frames,
+            lp.takeoff_us,
+            state,
+            &self.model.ball,
+            &self.noise.variance(),
+        ) else {
+            return;
+        };
+        let sample = BounceSample {
+            before: lp.before,
+            before_vel_var: lp.vel_var,
+            before_spin_var: lp.spin_var,
+            takeoff_vel: vel,
+            takeoff_vel_var: vel_var,
+        };
+        if self.learning.observe(&sample, &self.model.ball) {
+            let learned = self.learning.params(&self.model.ball);
+            if learned.validate().is_ok() {
+                self.model.bounce = learned;
+            }
         }
     }
 }
@@ -691,6 +773,7 @@ fn propagate<T: Real>(
         p: *p,
         contact_left_s,
         bounce: None,
+        bounce_in: None,
     };
     if dt_us == 0 {
         return out;
@@ -727,6 +810,17 @@ fn propagate<T: Real>(
                 let pre = (t_s - t_start).max(T::zero()).min(h);
                 let f_pre = transition(&prev, ball, pre);
                 pm = f_pre * pm * f_pre.transpose();
+                if out.bounce_in.is_none() {
+                    let diag = |k: usize| {
+                        Vec3::new(at(&pm, k, k), at(&pm, k + 1, k + 1), at(&pm, k + 2, k + 2))
+                    };
+                    out.bounce_in = Some(LearnPending {
+                        takeoff_us: to_us(t_s + dwell),
+                        before,
+                        vel_var: diag(3),
+                        spin_var: diag(6),
+                    });
+                }
                 let mut takeoff = after;
                 takeoff.pos.x += after.vel.x * dwell;
                 takeoff.pos.y += after.vel.y * dwell;

@@ -42,6 +42,7 @@
 //! # Ok::<(), Box<dyn core::error::Error>>(())
 //! ```
 
+pub mod bounce_learning;
 pub mod error;
 pub mod estimator;
 mod init;
@@ -51,6 +52,7 @@ pub mod observation;
 pub mod params;
 pub mod quality;
 
+pub use bounce_learning::{BounceLearning, BounceSample};
 pub use error::EstimateError;
 pub use estimator::{
     BounceSeen, Estimate, Estimator, MAX_PREDICT_US, MAX_SUBSTEPS, ReinitKind, UpdateOutcome,

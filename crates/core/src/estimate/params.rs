@@ -70,6 +70,17 @@ pub struct EstimatorParams<T: Real> {
     pub bounce_real_vel_sigma_m_s: T,
     /// The spread of a real table's bounce, each spin component, rad/s (default 30).
     pub bounce_real_spin_sigma_rad_s: T,
+    /// Learn the table's bounce online: the restitution and a scale on the map's tangential
+    /// impulse, from each bounce the estimator goes through (`estimate/bounce_learning.rs`;
+    /// default false: on the real flights it learns the real restitution, but the model's
+    /// too-high one was hiding the missing post-bounce drag, so the crossings got worse,
+    /// `docs/estimation.md`). The learned map replaces the model's in the propagation and
+    /// in [`Estimator::model`](super::Estimator::model), which the controller's strike
+    /// selection uses.
+    pub learn_bounce: bool,
+    /// Memory of the bounce learning, bounces: a bounce's weight decays by `1 − 1/memory`
+    /// per later bounce (default 30; 1..=10 000).
+    pub bounce_memory: u32,
     /// Quality: accepted frames needed before the estimate is usable (default 6).
     pub usable_min_frames: u32,
     /// Quality: rejections in a row up to the newest frame that still leave the estimate
@@ -109,6 +120,8 @@ impl<T: Real> Default for EstimatorParams<T> {
             bounce_real_pos_sigma_m: lit(0.003),
             bounce_real_vel_sigma_m_s: lit(0.3),
             bounce_real_spin_sigma_rad_s: lit(30.0),
+            learn_bounce: false,
+            bounce_memory: 30,
             usable_min_frames: 6,
             usable_max_rejections: 1,
             usable_max_pos_sigma_m: lit(0.005),
@@ -143,6 +156,9 @@ impl<T: Real> EstimatorParams<T> {
         }
         if !(10..=100_000).contains(&self.noise_memory) {
             return Err(EstimateError::InvalidInput("noise_memory (10..=100000)"));
+        }
+        if !(1..=10_000).contains(&self.bounce_memory) {
+            return Err(EstimateError::InvalidInput("bounce_memory (1..=10000)"));
         }
         range(self.time_jitter_sigma_s, 0.0, 0.01, "time_jitter_sigma_s")?;
         range(self.accel_noise_psd, 0.0, 1e3, "accel_noise_psd")?;
