@@ -176,6 +176,9 @@ def _parser() -> argparse.ArgumentParser:
     e.add_argument("--observe-frames", type=_positive_int, default=None, metavar="N", help="also the paper's metric: predict from the first N frames only")
     e.add_argument("--paper-errors", type=_existing_file, default=None, metavar="CSV", help="the paper's per-shot errors (default: crossing_errors.csv beside --tracks, if any)")
     e.add_argument("--limit", type=_positive_int, default=None, help="use the first N flights")
+    e.add_argument("--session", action="store_true", help="one predictor for the flights in order, reset between them, keeping what it learned (default: a fresh one per flight)")
+    e.add_argument("--model", choices=("default", "real-flights-125hz"), default="default", help="the predictor's ball model (default: default, matched to MuJoCo)")
+    e.add_argument("--learn-bounce", action="store_true", help="learn the table's bounce online (with --session: across flights; default off)")
     e.add_argument("--json", type=Path, default=None, metavar="OUT", help="write the summary to OUT and per-flight records to OUT.flights.jsonl")
     e.add_argument("--plot", type=Path, default=None, metavar="PNG", help="error against horizon and the per-flight scatter")
     return parser
@@ -380,7 +383,8 @@ def _eval_prediction(parser: argparse.ArgumentParser, args: argparse.Namespace) 
         z_note = f"the paper's height: z = {1e3 * z_raw:.1f} mm in the recording's frame (all within {1e3 * spread:.2f} mm)"
     opts = ev.EvalOptions(
         horizons_ms=args.horizons_ms, plane_z_m=args.plane_z, bounce_lead_ms=args.bounce_lead_ms,
-        observe_frames=args.observe_frames, paper_z_m=paper_z,
+        observe_frames=args.observe_frames, paper_z_m=paper_z, session=args.session, model=args.model,
+        learn_bounce=args.learn_bounce,
     )  # fmt: skip
     summary, records = ev.evaluate(flights, opts)
     if fs.table_fit is not None:
@@ -399,10 +403,16 @@ def _eval_prediction(parser: argparse.ArgumentParser, args: argparse.Namespace) 
         f"noise (median, mm) x {np.nanmedian(noise[:, 0]):.2f} y {np.nanmedian(noise[:, 1]):.2f} z {np.nanmedian(noise[:, 2]):.2f}"
     )
     print(ev.format_summary(summary, opts))
+    bm = summary.get("bounce_map_end")
+    if bm is not None:
+        print(
+            f"bounce map at the end: e {bm['restitution']:.4f}, mu {bm['friction']:.4f}, alpha_max {bm['alpha_max']:.4f} "
+            f"(learned from {bm['learned_from']} bounces)"
+        )
     summary["options"] = {
         "tracks": str(args.tracks), "fit_table": args.fit_table, "turn": args.turn, "horizons_ms": list(args.horizons_ms),
         "plane_z_m": args.plane_z, "bounce_lead_ms": args.bounce_lead_ms, "observe_frames": args.observe_frames,
-        "limit": args.limit,
+        "limit": args.limit, "session": args.session, "model": args.model, "learn_bounce": args.learn_bounce,
     }  # fmt: skip
     if args.observe_frames is not None and shots:
         table = ev.paper_table(records, shots)

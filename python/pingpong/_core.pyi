@@ -52,8 +52,15 @@ def simulate_ball(
 @final
 class Predictor:
     def __new__(
-        cls, meas_sigma_m: float = 0.002, gate_chi2: float = 16.27, time_jitter_sigma_s: float = 0.0003
+        cls,
+        meas_sigma_m: float = 0.002,
+        gate_chi2: float = 16.27,
+        time_jitter_sigma_s: float = 0.0003,
+        model: Literal["default", "real-flights-125hz"] = "default",
+        learn_bounce: bool = False,
     ) -> Self: ...
+    def bounce_map(self) -> dict[str, Any]: ...
+    def reset_bounce_map(self) -> None: ...
     def update(
         self, t_s: float, position: tuple[float, float, float]
     ) -> Literal["buffering", "initialized", "accepted", "rejected", "reinitialized", "other"]: ...

@@ -1,7 +1,11 @@
 """The predictor on recorded flights (``python -m pingpong eval-prediction``, ``docs/real-flights.md``).
 
-Each flight's frames go to a fresh :class:`pingpong.Predictor` one at a time, in time order, as a
-camera would deliver them. At chosen frames the predictor is asked:
+Each flight's frames go to a :class:`pingpong.Predictor` one at a time, in time order, as a
+camera would deliver them. Each flight gets a fresh predictor; with ``session=True`` one
+predictor sees the flights in the file's order instead, as a robot sees the balls of a session:
+it is :meth:`~pingpong.Predictor.reset` between flights and keeps what it learned from the
+earlier ones (the camera's noise, and with ``learn_bounce`` the table's bounce). At chosen frames
+the predictor is asked:
 
 - **the bounce**: at the last frame at least ``bounce_lead_ms`` (100 ms) before the measured bounce,
   ``predict_bounce(own_half=True)``; the error is the distance between the predicted and the
@@ -32,7 +36,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -55,6 +59,15 @@ class EvalOptions:
     observe_frames: int | None = None
     #: Height of the paper's crossing in each flight's frame, by flight id (``observe_frames``).
     paper_z_m: dict[str, float] = field(default_factory=dict)
+    #: One predictor for all flights in order (reset between them), or a fresh one per flight.
+    session: bool = False
+    #: The predictor's ball model and bounce learning (:class:`pingpong.Predictor`).
+    model: Literal["default", "real-flights-125hz"] = "default"
+    learn_bounce: bool = False
+
+    def predictor(self) -> Predictor:
+        """A fresh predictor with these options."""
+        return Predictor(model=self.model, learn_bounce=self.learn_bounce)
 
 
 def _own_bounce(f: Flight) -> Bounce | None:
@@ -79,8 +92,11 @@ def _key(h: float) -> str:
     return f"{h:g}"
 
 
-def evaluate_flight(flight: Flight, opts: EvalOptions) -> dict[str, Any]:
-    """The per-flight record of :func:`evaluate` (JSON-ready; ``track_id`` names the flight)."""
+def evaluate_flight(flight: Flight, opts: EvalOptions, p: Predictor | None = None) -> dict[str, Any]:
+    """The per-flight record of :func:`evaluate` (JSON-ready; ``track_id`` names the flight).
+
+    ``p``: the session's predictor (reset here before each use, so it keeps only what it learned
+    from earlier flights), or None for fresh ones."""
     tr = flight.track
     t = tr.t_s
     rec: dict[str, Any] = {
@@ -112,7 +128,13 @@ def evaluate_flight(flight: Flight, opts: EvalOptions) -> dict[str, Any]:
             if i is not None:
                 queries.setdefault(i, []).append(f"h{_key(h)}")
 
-    p = Predictor()
+    if opts.observe_frames is not None:
+        # Before this flight's own frames teach the session anything.
+        rec["paper"] = _paper_flight(flight, bounce, opts, p)
+    if p is None:
+        p = opts.predictor()
+    p.reset()
+    rec["bounce_map_before"] = p.bounce_map().__dict__
     outcomes: list[str] = []
     bounces_seen = 0
     end = len(tr) - 1 if cross is None else max(0, int(np.searchsorted(t, cross[0], side="right")) - 1)
@@ -154,12 +176,10 @@ def evaluate_flight(flight: Flight, opts: EvalOptions) -> dict[str, Any]:
         rec["rejected_after_bounce"] = sum(outcomes[i] == "rejected" for i in after)
         # Through the bounce only if the end frame lies after it.
         rec["lost_bounce"] = bool(t[end] > bounce.t_s and bounces_seen == 0)
-    if opts.observe_frames is not None:
-        rec["paper"] = _paper_flight(flight, bounce, opts)
     return rec
 
 
-def _paper_flight(flight: Flight, bounce: Bounce | None, opts: EvalOptions) -> dict[str, Any]:
+def _paper_flight(flight: Flight, bounce: Bounce | None, opts: EvalOptions, p: Predictor | None) -> dict[str, Any]:
     tr = flight.track
     z = opts.paper_z_m.get(tr.id, opts.plane_z_m)
     n = opts.observe_frames or 0
@@ -171,7 +191,9 @@ def _paper_flight(flight: Flight, bounce: Bounce | None, opts: EvalOptions) -> d
     if cross is None:
         out["status"] = "no_crossing"
         return out
-    p = Predictor()
+    if p is None:
+        p = opts.predictor()
+    p.reset()
     p.feed(tr.frames[:n])
     c = p.predict_crossing("z", z, "rising", after_own_bounce=True)
     out["status"] = "ok" if c is not None else "no_prediction"
@@ -234,8 +256,12 @@ def summarize(records: list[dict[str, Any]], opts: EvalOptions) -> dict[str, Any
 
 def evaluate(flights: list[Flight], opts: EvalOptions) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     """The predictor on every flight: ``(summary, per-flight records)``."""
-    records = [evaluate_flight(f, opts) for f in flights]
-    return summarize(records, opts), records
+    p = opts.predictor() if opts.session else None
+    records = [evaluate_flight(f, opts, p) for f in flights]
+    s = summarize(records, opts)
+    s["session"] = opts.session
+    s["bounce_map_end"] = None if p is None else p.bounce_map().__dict__
+    return s, records
 
 
 # --- the paper's table (crossing_errors.csv) ---

@@ -78,6 +78,17 @@ def _a(x: Any) -> FloatArray:
     return np.asarray(x, dtype=np.float64)
 
 
+@dataclass(frozen=True)
+class BounceMap:
+    """The table-bounce map a :class:`Predictor` uses (``ball/bounce.rs``)."""
+
+    restitution: float
+    friction: float
+    alpha_max: float
+    #: Bounces it was learned from (0: the model's own map).
+    learned_from: int
+
+
 class Predictor:
     """EKF ball-state estimator over the core's flight and bounce model (f64).
 
@@ -85,9 +96,13 @@ class Predictor:
         meas_sigma_m: standard deviation of each measured coordinate, m (default 2 mm).
         gate_chi2: outlier gate on the normalised innovation squared (chi2, 3 dof).
         time_jitter_sigma_s: standard deviation of the frames' timestamp error, s.
+        model: the ball model, ``"default"`` (matched to MuJoCo) or ``"real-flights-125hz"``
+            (the bounce fitted to the real flights of ``data/real-flights-125hz``).
+        learn_bounce: learn the table's bounce (restitution and tangential impulse) from
+            the bounces seen, across :meth:`reset` (``docs/estimation.md``).
 
     Raises:
-        ValueError: non-finite or out-of-range parameters.
+        ValueError: non-finite or out-of-range parameters, an unknown model.
     """
 
     def __init__(
@@ -95,12 +110,28 @@ class Predictor:
         meas_sigma_m: float = 0.002,
         gate_chi2: float = 16.27,
         time_jitter_sigma_s: float = 0.0003,
+        model: Literal["default", "real-flights-125hz"] = "default",
+        learn_bounce: bool = False,
     ) -> None:
+        if model not in ("default", "real-flights-125hz"):
+            raise ValueError(f"model must be 'default' or 'real-flights-125hz', got {model!r}")
+        if not isinstance(learn_bounce, bool):
+            raise TypeError(f"learn_bounce must be a bool, got {type(learn_bounce).__name__}")
         self._p = _core.Predictor(
             as_float(meas_sigma_m, "meas_sigma_m", positive=True),
             as_float(gate_chi2, "gate_chi2", positive=True),
             as_float(time_jitter_sigma_s, "time_jitter_sigma_s"),
+            model,
+            learn_bounce,
         )
+
+    def bounce_map(self) -> BounceMap:
+        """The bounce map in use: learned from ``learned_from`` bounces, or the model's."""
+        return BounceMap(**self._p.bounce_map())
+
+    def reset_bounce_map(self) -> None:
+        """Forgets the learned bounce (a new table); the adapted noise is kept."""
+        self._p.reset_bounce_map()
 
     def update(self, t_s: float, position: Any) -> Outcome:
         """Feeds one frame: time ``t_s`` (s, >= 0, increasing), ball centre (3,) in frame T."""
@@ -113,7 +144,7 @@ class Predictor:
         return [self.update(float(r[0]), r[1:4]) for r in arr]
 
     def reset(self) -> None:
-        """Drops the track."""
+        """Drops the track (a new flight); the adapted noise and the learned bounce are kept."""
         self._p.reset()
 
     def estimate(self) -> Estimate | None:

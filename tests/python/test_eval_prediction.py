@@ -80,3 +80,21 @@ def test_eval_prediction_refuses_bad_arguments(tmp_path: Path, capsys: pytest.Ca
         code, err = _exit_code(["eval-prediction", *argv], capsys)
         assert code == 2, argv
         assert msg in err, (argv, err)
+
+
+def test_a_session_learns_the_real_tables_bounce(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "session.json"
+    argv = ["eval-prediction", "--tracks", str(REAL), "--fit-table", "--limit", "40", "--session", "--learn-bounce", "--json", str(out)]
+    assert main(argv) == 0
+    assert "bounce map at the end" in capsys.readouterr().out
+    s = json.loads(out.read_text())
+    assert s["session"] is True and s["options"]["learn_bounce"] is True
+    m = s["bounce_map_end"]
+    # The real table keeps less vertical speed than the MuJoCo-matched map (e 0.9736): the
+    # recording's own take-off fits give 0.886 (docs/ball-physics.md).
+    assert m["learned_from"] >= 30
+    assert 0.85 < m["restitution"] < 0.95
+    per = [json.loads(line) for line in out.with_suffix(".flights.jsonl").read_text().splitlines()]
+    # Each flight starts from what the earlier ones taught, never from its own frames.
+    assert per[0]["bounce_map_before"]["learned_from"] == 0
+    assert per[-1]["bounce_map_before"]["learned_from"] >= 30

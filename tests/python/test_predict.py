@@ -115,3 +115,26 @@ def test_fuzzed_frames_never_crash(row: list[float]) -> None:
         p.update(row[0], row[1:])
     except ValueError:
         assert not all(np.isfinite(row)) or not 0 <= row[0] <= 1e9
+
+
+def test_model_presets_and_the_learned_bounce_map() -> None:
+    default = pingpong.Predictor().bounce_map()
+    assert default.learned_from == 0 and abs(default.restitution - 0.9736) < 1e-12
+    real = pingpong.Predictor(model="real-flights-125hz").bounce_map()
+    assert abs(real.restitution - 0.8752) < 1e-12 and real.alpha_max > default.alpha_max
+    with pytest.raises(ValueError, match="model"):
+        pingpong.Predictor(model="mujoco")  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="learn_bounce"):
+        pingpong.Predictor(learn_bounce=1)  # type: ignore[arg-type]
+    # Learning on: flights on the model's own table teach a map near the model's, kept
+    # across reset() and forgotten by reset_bounce_map().
+    p = pingpong.Predictor(learn_bounce=True)
+    tr = truth()
+    for seed in range(3):
+        p.feed(frames(tr, 0.7, 0.002, seed=seed))
+        p.reset()
+    m = p.bounce_map()
+    assert m.learned_from == 3
+    assert abs(m.restitution - default.restitution) < 0.03
+    p.reset_bounce_map()
+    assert p.bounce_map() == default

@@ -27,7 +27,6 @@ fn arr(v: &Vec3<f64>) -> [f64; 3] {
 #[pyclass(module = "pingpong._core", name = "Predictor")]
 pub struct PyPredictor {
     est: Estimator<f64, 16>,
-    model: BallModel<f64>,
 }
 
 fn t_us_of(t_s: f64) -> PyResult<u64> {
@@ -60,15 +59,52 @@ impl PyPredictor {
 #[pymethods]
 impl PyPredictor {
     #[new]
-    #[pyo3(signature = (meas_sigma_m = 0.002, gate_chi2 = 16.27, time_jitter_sigma_s = 0.0003))]
-    fn new(meas_sigma_m: f64, gate_chi2: f64, time_jitter_sigma_s: f64) -> PyResult<Self> {
-        let params = EstimatorParams::default()
+    #[pyo3(signature = (
+        meas_sigma_m = 0.002,
+        gate_chi2 = 16.27,
+        time_jitter_sigma_s = 0.0003,
+        model = "default",
+        learn_bounce = false,
+    ))]
+    fn new(
+        meas_sigma_m: f64,
+        gate_chi2: f64,
+        time_jitter_sigma_s: f64,
+        model: &str,
+        learn_bounce: bool,
+    ) -> PyResult<Self> {
+        let mut params = EstimatorParams::default()
             .with_meas_sigma_m(meas_sigma_m)
             .with_gate_chi2(gate_chi2)
             .with_time_jitter_sigma_s(time_jitter_sigma_s);
-        let model = BallModel::default();
+        params.learn_bounce = learn_bounce;
+        let model = match model {
+            "default" => BallModel::default(),
+            "real-flights-125hz" => BallModel::real_flights_125hz(),
+            other => {
+                return Err(value_error(format!(
+                    "model must be 'default' or 'real-flights-125hz', got {other:?}"
+                )));
+            }
+        };
         let est = Estimator::new(params, model).map_err(|e| value_error(e.to_string()))?;
-        Ok(Self { est, model })
+        Ok(Self { est })
+    }
+
+    /// The bounce map in use (learned when `learn_bounce`) and how many bounces taught it.
+    fn bounce_map<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let m = self.est.model();
+        let d = PyDict::new(py);
+        d.set_item("restitution", m.bounce.restitution)?;
+        d.set_item("friction", m.bounce.friction)?;
+        d.set_item("alpha_max", m.bounce.alpha_max)?;
+        d.set_item("learned_from", self.est.bounce_learning().samples())?;
+        Ok(d)
+    }
+
+    /// Forgets the learned bounce (a new table); the measurement noise is kept.
+    fn reset_bounce_map(&mut self) {
+        self.est.reset_bounce_learning();
     }
 
     /// Feeds one frame; returns what the estimator did with it.
@@ -89,7 +125,7 @@ impl PyPredictor {
         })
     }
 
-    /// Drops the track.
+    /// Drops the track (a new flight); the adapted noise and the learned bounce are kept.
     fn reset(&mut self) {
         self.est.reset();
     }
@@ -141,7 +177,7 @@ impl PyPredictor {
             BounceSelector::Next
         };
         let t0 = e.t_us as f64 * 1e-6;
-        let b = predict_bounce(&e.state, t0, &self.model, which, self.opts(&e))
+        let b = predict_bounce(&e.state, t0, self.est.model(), which, self.opts(&e))
             .map_err(|e| value_error(e.to_string()))?;
         let Some(b) = b else { return Ok(None) };
         let d = state_dict(py, &b.after)?;
@@ -203,7 +239,7 @@ impl PyPredictor {
             return Ok(None);
         };
         let t0 = e.t_us as f64 * 1e-6;
-        let c = predict_crossing(&e.state, t0, &self.model, plane, self.opts(&e))
+        let c = predict_crossing(&e.state, t0, self.est.model(), plane, self.opts(&e))
             .map_err(|e| value_error(e.to_string()))?;
         let Some(c) = c else { return Ok(None) };
         let d = state_dict(py, &c.state)?;
