@@ -8,6 +8,7 @@
 //! - [`step_times`]: the exact crossing solver (closed-form inverse of constant-velocity and
 //!   constant-acceleration pieces, safeguarded Newton on the monotone, convex sub-segments
 //!   of cubic ones);
+//! - [`event`]: [`StepEvent`], one step (tick and direction), shared by both;
 //! - [`stepper`]: the emitter — [`StepGenerator`] (batch: [`StepGenerator::fill_step_times`],
 //!   up-front [`StepGenerator::check`]) and [`StepEmitter`] (per tick:
 //!   [`StepEmitter::poll`] → [`StepDir`]) on the same generator;
@@ -28,6 +29,7 @@
 
 pub mod config;
 pub mod error;
+pub mod event;
 pub mod scaling;
 pub mod servo;
 pub mod step_times;
@@ -36,9 +38,10 @@ pub mod verify;
 
 pub use config::StepperConfig;
 pub use error::PulseError;
+pub use event::StepEvent;
 pub use scaling::AxisScaling;
 pub use servo::{Saturation, ServoAxis, ServoCommand, ServoConfig};
-pub use stepper::{StepDir, StepEmitter, StepEvent, StepGenerator, StepSummary};
+pub use stepper::{StepDir, StepEmitter, StepGenerator, StepSummary};
 pub use verify::{VerifyOptions, VerifyReport, verify_steps};
 
 #[cfg(test)]

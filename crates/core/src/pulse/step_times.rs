@@ -20,7 +20,7 @@
 //! Every root is clamped to its segment, so step times never go backwards within a segment.
 
 use super::error::PulseError;
-use super::stepper::StepEvent;
+use super::event::StepEvent;
 use crate::math::{Real, lit, to_f64};
 use crate::motion::Piece;
 

@@ -14,20 +14,11 @@
 
 use super::config::StepperConfig;
 use super::error::PulseError;
+use super::event::StepEvent;
 use super::scaling::AxisScaling;
 use super::step_times::{LocalPiece, Segment, TickMap, epsilon, max_piece_ticks};
 use crate::math::{Real, lit, to_f64};
 use crate::motion::{AxisTrajectory, Piece};
-
-/// One step: the timer tick of its rising edge and its direction (`true`: motor count + 1).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub struct StepEvent {
-    /// Tick of the rising edge (trajectory time 0 is tick
-    /// [`StepGenerator::with_epoch_tick`], default 0).
-    pub tick: u64,
-    /// Direction: `true` increases the motor step count.
-    pub dir: bool,
-}
 
 /// What a generator did, for [`StepGenerator::summary`] and [`StepGenerator::check`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]

@@ -8,9 +8,9 @@
 
 use super::config::StepperConfig;
 use super::error::PulseError;
+use super::event::StepEvent;
 use super::scaling::AxisScaling;
 use super::step_times::epsilon;
-use super::stepper::StepEvent;
 use crate::math::{Real, to_f64};
 use crate::motion::Piece;
 
