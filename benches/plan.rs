@@ -23,9 +23,9 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use pingpong::core::math::{Real, lit};
 use pingpong::core::motion::AxisState;
 use pingpong::core::plan::{
-    AXES, GantryLimits, PlanError, StrikeInput, StrikeTrajectory, check_strike, plan_strike,
-    plan_strike_into,
+    PlanError, StrikeInput, StrikeTrajectory, check_strike, plan_strike, plan_strike_into,
 };
+use pingpong::core::robot::{AXES, GantryLimits};
 use rsruckig::prelude::*;
 use ruckig_cpp_bench::{CppRuckig, Problem};
 use std::hint::black_box;

@@ -10,7 +10,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use pingpong::core::ball::{BallModel, BallState};
 use pingpong::core::math::{Real, Vec2, Vec3, lit};
-use pingpong::core::plan::GantryLimits;
+use pingpong::core::robot::GantryLimits;
 use pingpong::core::strike::{
     CandidateOptions, LandingTarget, OutgoingMethod, ReachCheck, Robot, SelectParams, Strategy,
     post_bounce_candidates, select_strike,

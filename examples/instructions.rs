@@ -35,7 +35,8 @@ fn main() {
     if what == "plan" {
         // The strike planner (f64), n times on one moving request.
         use pingpong::core::motion::AxisState;
-        use pingpong::core::plan::{GantryLimits, StrikeInput, StrikeTrajectory, plan_strike_into};
+        use pingpong::core::plan::{StrikeInput, StrikeTrajectory, plan_strike_into};
+        use pingpong::core::robot::GantryLimits;
         let s = |pos, vel| AxisState { pos, vel, acc: 0.0 };
         let input = StrikeInput::new(
             [

@@ -10,7 +10,7 @@
 use pingpong::core::ball::{BallModel, BallState, Event, Rollout, RolloutOptions};
 use pingpong::core::frames::table_to_robot;
 use pingpong::core::math::Vec2;
-use pingpong::core::plan::GantryLimits;
+use pingpong::core::robot::GantryLimits;
 use pingpong::core::strike::{
     LandingTarget, ReachCheck, Robot, SelectParams, Strategy, StrategyKind, Strike, StrikeError,
     select_strike,

@@ -21,6 +21,8 @@ extern crate std;
 
 pub mod ball;
 pub mod control;
+pub mod drive;
+pub mod error;
 pub mod estimate;
 pub mod frames;
 pub mod math;
@@ -28,4 +30,5 @@ pub mod motion;
 pub mod plan;
 pub mod predict;
 pub mod pulse;
+pub mod robot;
 pub mod strike;

@@ -5,10 +5,10 @@ use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, ndarray::Arr
 use pingpong_core::math::{Vec2, Vec3};
 use pingpong_core::motion::AxisState;
 use pingpong_core::plan::{
-    AXES, Axis, AxisLimits, DEFAULT_FOLLOW_THROUGH_S, DEFAULT_HOME, GantryLimits, Infeasibility,
-    PlanError, StrikeInput, StrikeTrajectory, Turn, YangMode, YangParams, YangPlan, plan_strike,
-    yang_plan,
+    DEFAULT_FOLLOW_THROUGH_S, DEFAULT_HOME, Infeasibility, PlanError, StrikeInput,
+    StrikeTrajectory, Turn, YangMode, YangParams, YangPlan, plan_strike, yang_plan,
 };
+use pingpong_core::robot::{AXES, Axis, AxisLimits, GantryLimits};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;

@@ -9,7 +9,7 @@
 use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, ndarray::Array2};
 use pingpong_core::ball::{BallModel, BallState};
 use pingpong_core::math::{Vec2, Vec3};
-use pingpong_core::plan::{AXES, AxisLimits, GantryLimits};
+use pingpong_core::robot::{AXES, AxisLimits, GantryLimits};
 use pingpong_core::strike::{
     BounceSearch, CandidateOptions, EnergyReading, ExactOptions, FuzzyParams, LandingTarget,
     NetSpec, OutgoingMethod, PaddleLimits, PaddleMotion, PaperOptions, RacketParams, ReachCheck,

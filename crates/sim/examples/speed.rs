@@ -5,7 +5,8 @@
 
 use std::time::Instant;
 
-use pingpong_sim::config::{Axis, SimConfig};
+use pingpong_core::robot::Axis;
+use pingpong_sim::config::SimConfig;
 use pingpong_sim::gantry::{AxisCommand, AxisCommands};
 use pingpong_sim::world::World;
 

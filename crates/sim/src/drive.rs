@@ -1,7 +1,7 @@
 //! The sim side of the axis drivers: one shared configuration and the mapping of the core's
 //! outputs onto the world's commands.
 //!
-//! The core's [`AxisDrivers`](pingpong_core::control::AxisDrivers) turn the controller's plan
+//! The core's [`AxisDrivers`](pingpong_core::drive::AxisDrivers) turn the controller's plan
 //! into an absolute step count per stepper axis and a velocity command per servo axis, as the
 //! firmware does. Here:
 //! - [`drive_config`] builds the core's [`DriveConfig`] from the world's [`SimConfig`] — the
@@ -14,14 +14,16 @@
 //! - [`check_limits`] refuses a controller whose axis limits are not inside the world's
 //!   (travel, speed): the sim would count its plans as violations.
 
-use pingpong_core::control::{
+use pingpong_core::drive::{
     AxisDriveConfig, AxisOutput, DriveConfig, ServoAxisConfig, StepperAxisConfig,
 };
-use pingpong_core::plan::GantryLimits;
 use pingpong_core::pulse::{AxisScaling, ServoConfig, StepperConfig};
+use pingpong_core::robot::GantryLimits;
 
-use crate::config::{Axis, Drive, SimConfig};
+use crate::config::{Drive, SimConfig};
+
 use crate::gantry::{AxisCommand, AxisCommands};
+use pingpong_core::robot::Axis;
 
 /// The controller's tick, µs (1 kHz, one world step of the default configuration).
 pub const TICK_US: u32 = 1000;

@@ -40,7 +40,9 @@ use pingpong_core::frames::ROBOT_ORIGIN_Y_T_M;
 use rapier3d::parry::shape::Cylinder;
 use rapier3d::prelude::*;
 
-use crate::config::{Axis, Drive, GantryConfig, SPEED_TOLERANCE, ServoDrive, StepperDrive};
+use crate::config::{Drive, GantryConfig, SPEED_TOLERANCE, ServoDrive, StepperDrive};
+
+use pingpong_core::robot::Axis;
 
 /// One axis's command for the next world step.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]

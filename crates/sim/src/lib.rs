@@ -44,7 +44,7 @@ pub mod truth_ball;
 pub mod vision;
 pub mod world;
 
-pub use config::{Axis, SimConfig};
+pub use config::SimConfig;
 pub use gantry::{AxisCommand, AxisCommands, JointState};
 pub use referee::{MissReason, StrokeRecord, Verdict};
 pub use run_config::{RunConfig, RunConfigError};

@@ -9,7 +9,7 @@
 
 use pingpong_core::control::{ControlEvent, Controller};
 use pingpong_core::motion::AxisState;
-use pingpong_core::plan::AXES;
+use pingpong_core::robot::AXES;
 use pingpong_core::strike::StrikeEvaluation;
 
 use crate::trial::{Incoming, Tick, TrialError, TrialRecord, TrialSetup, run_trial_observed};

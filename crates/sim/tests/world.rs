@@ -3,7 +3,8 @@
 
 use pingpong_core::ball::BallState;
 use pingpong_core::math::Vec3;
-use pingpong_sim::config::{Axis, Drive, Randomisation, SimConfig};
+use pingpong_core::robot::Axis;
+use pingpong_sim::config::{Drive, Randomisation, SimConfig};
 use pingpong_sim::gantry::{AxisCommand, AxisCommands, LimitKind};
 use pingpong_sim::launcher::Launch;
 use pingpong_sim::paddle::{Face, rubber_impact};

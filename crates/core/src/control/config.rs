@@ -1,10 +1,12 @@
 //! The controller's configuration.
 
+use super::error::ControlError;
 use crate::ball::BallModel;
 use crate::estimate::EstimatorParams;
 use crate::math::{Real, lit};
-use crate::plan::{AXES, DEFAULT_FOLLOW_THROUGH_S, DEFAULT_HOME, GantryLimits};
-use crate::strike::{LandingTarget, RacketParams, SelectParams, Strategy, StrikeError};
+use crate::plan::{DEFAULT_FOLLOW_THROUGH_S, DEFAULT_HOME};
+use crate::robot::{AXES, GantryLimits};
+use crate::strike::{LandingTarget, RacketParams, SelectParams, Strategy};
 
 /// The paddle rubber's normal restitution ε the controller assumes (identified on the
 /// paddle; the simulator's rubber: 0.80).
@@ -111,54 +113,50 @@ impl<T: Real> Default for ControllerConfig<T> {
 
 impl<T: Real> ControllerConfig<T> {
     /// Checks every part.
-    pub fn validate(&self) -> Result<(), StrikeError> {
-        self.model
-            .validate()
-            .map_err(|_| StrikeError::InvalidInput("ball model"))?;
-        self.estimator
-            .validate()
-            .map_err(|_| StrikeError::InvalidInput("estimator parameters"))?;
-        self.limits
-            .validate()
-            .map_err(|_| StrikeError::InvalidInput("gantry limits"))?;
+    pub fn validate(&self) -> Result<(), ControlError> {
+        self.model.validate().map_err(ControlError::Model)?;
+        self.estimator.validate()?;
+        self.limits.validate().map_err(ControlError::Limits)?;
         for (h, lim) in self.home.iter().zip(self.limits.axes.iter()) {
             if !h.is_finite() || *h < lim.min || *h > lim.max {
-                return Err(StrikeError::InvalidInput("home outside the travel"));
+                return Err(ControlError::InvalidInput("home outside the travel"));
             }
         }
         self.target.validate(&self.model.table)?;
         let nonneg = |x: T| x.is_finite() && x >= T::zero();
         if !nonneg(self.paddle_offset_m) || self.paddle_offset_m > lit(0.2) {
-            return Err(StrikeError::InvalidInput(
+            return Err(ControlError::InvalidInput(
                 "paddle_offset_m must be in [0, 0.2] m",
             ));
         }
         if !nonneg(self.follow_through_s) || !nonneg(self.commit_s) || !nonneg(self.hysteresis_s) {
-            return Err(StrikeError::InvalidInput(
+            return Err(ControlError::InvalidInput(
                 "follow_through_s, commit_s and hysteresis_s must be finite and >= 0",
             ));
         }
         if self.coast_us > self.give_up_us || self.give_up_us == 0 {
-            return Err(StrikeError::InvalidInput("need 0 < coast_us <= give_up_us"));
+            return Err(ControlError::InvalidInput(
+                "need 0 < coast_us <= give_up_us",
+            ));
         }
         if self.reselect_frames == 0 || self.abandon_frames == 0 || self.preposition_frames == 0 {
-            return Err(StrikeError::InvalidInput(
+            return Err(ControlError::InvalidInput(
                 "reselect_frames, abandon_frames and preposition_frames must be >= 1",
             ));
         }
         let positive = |x: T| x.is_finite() && x > T::zero();
         if !positive(self.paddle_radius_m) || self.paddle_radius_m > lit(0.5) {
-            return Err(StrikeError::InvalidInput(
+            return Err(ControlError::InvalidInput(
                 "paddle_radius_m must be in (0, 0.5] m",
             ));
         }
         if !positive(self.confidence_sigmas) || self.confidence_sigmas > lit(10.0) {
-            return Err(StrikeError::InvalidInput(
+            return Err(ControlError::InvalidInput(
                 "confidence_sigmas must be in (0, 10]",
             ));
         }
         if !nonneg(self.preposition_hysteresis_m) || self.preposition_hysteresis_m > lit(1.0) {
-            return Err(StrikeError::InvalidInput(
+            return Err(ControlError::InvalidInput(
                 "preposition_hysteresis_m must be in [0, 1] m",
             ));
         }

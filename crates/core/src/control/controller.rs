@@ -1,14 +1,17 @@
 //! The controller's state machine.
 
 use super::config::ControllerConfig;
+use super::error::ControlError;
 use super::refine::refine_strike;
 use crate::ball::BallState;
+use crate::drive::{AxisDrivers, AxisOutput, DriveError};
 use crate::estimate::{Estimate, Estimator, Observation};
 use crate::frames::{robot_y_to_table, table_to_robot};
 use crate::math::{Real, Vec3, lit};
 use crate::motion::AxisState;
-use crate::plan::{AXES, PlanError, StrikeInput, StrikeTrajectory, plan_stop, plan_strike};
+use crate::plan::{PlanError, StrikeInput, StrikeTrajectory, plan_stop, plan_strike};
 use crate::predict::{BounceSelector, Direction, Plane, PredictOptions, predict_crossing};
+use crate::robot::AXES;
 use crate::strike::{
     BounceSearch, Robot, SelectParams, Strategy, StrategyKind, StrikeError, StrikeEvaluation,
     evaluate_strike, select_strike,
@@ -146,10 +149,9 @@ struct Likely<T: Real> {
 
 impl<T: Real> Controller<T> {
     /// A controller at rest at home.
-    pub fn new(cfg: ControllerConfig<T>) -> Result<Self, StrikeError> {
+    pub fn new(cfg: ControllerConfig<T>) -> Result<Self, ControlError> {
         cfg.validate()?;
-        let est = Estimator::new(cfg.estimator, cfg.model)
-            .map_err(|_| StrikeError::InvalidInput("estimator"))?;
+        let est = Estimator::new(cfg.estimator, cfg.model)?;
         Ok(Self {
             cfg,
             est,
@@ -665,13 +667,10 @@ impl<T: Real> Controller<T> {
         &self,
         now_us: u64,
         current: [AxisState<T>; AXES],
-    ) -> Result<StrikeEvaluation<T>, StrikeError> {
-        let now = self
-            .est
-            .predict(now_us)
-            .map_err(|_| StrikeError::Infeasible("no usable track"))?;
+    ) -> Result<StrikeEvaluation<T>, ControlError> {
+        let now = self.est.predict(now_us)?;
         let (select, robot) = self.selection_inputs(current);
-        evaluate_strike(
+        Ok(evaluate_strike(
             &self.cfg.strategy,
             &now.state,
             T::zero(),
@@ -679,7 +678,7 @@ impl<T: Real> Controller<T> {
             &robot,
             &self.cfg.target,
             &select,
-        )
+        )?)
     }
 
     /// `true` once the ball is past the robot's end of the table (frame T).
@@ -702,6 +701,21 @@ fn micros<T: Real>(s: T) -> u64 {
         us as u64
     } else {
         0
+    }
+}
+
+impl<T: Real> AxisDrivers<T> {
+    /// [`AxisDrivers::update`] with the controller's plan and plan id (the drive stage is
+    /// below `control`: this is the one place that joins them).
+    pub fn update_from(
+        &mut self,
+        controller: &Controller<T>,
+        commands: &Commands<T>,
+        now_us: u64,
+        measured: &[T; AXES],
+    ) -> Result<[AxisOutput<T>; AXES], DriveError> {
+        let (plan, t0) = controller.plan();
+        self.update(commands.plan_id, plan, t0, now_us, measured)
     }
 }
 

@@ -12,8 +12,9 @@
 //!
 //! - [`config`]: [`ControllerConfig`] (plain data, `Default`, `validate()`);
 //! - [`controller`]: [`Controller`], [`Commands`], [`Phase`], [`ControlEvent`];
-//! - [`drive`]: [`AxisDrivers`] — the plan → absolute step counts (stepper axes) and
-//!   velocity commands (servo axes) every tick, what the firmware and the simulator run;
+//! - [`ControlError`]: the stage's error, which keeps the refusing stage's error as its cause;
+//! - `AxisDrivers::update_from`: the drive stage ([`crate::drive`], the plan → step counts
+//!   and servo commands every tick) fed with the controller's plan;
 //! - [`refine`]: the selected strike's paddle state with the ball's spin (racket grip) and
 //!   the paddle's thickness;
 //! - [`replay`]: a recorded frame sequence through the controller, commands as text (the
@@ -21,13 +22,10 @@
 
 pub mod config;
 pub mod controller;
-pub mod drive;
+pub mod error;
 pub mod refine;
 pub mod replay;
 
 pub use config::ControllerConfig;
 pub use controller::{AbandonReason, Commands, ControlEvent, Controller, Phase, StrikeInfo};
-pub use drive::{
-    AxisDriveConfig, AxisDrivers, AxisOutput, DriveConfig, DriveError, DriveStats, ServoAxisConfig,
-    StepperAxisConfig,
-};
+pub use error::ControlError;

@@ -33,7 +33,7 @@
 use super::config::ControllerConfig;
 use crate::ball::BallState;
 use crate::math::{Real, Vec3, lit};
-use crate::plan::AXES;
+use crate::robot::AXES;
 use crate::strike::{
     OutgoingMethod, PaddleState, RacketParams, ShotPhysics, ShotRequest, Strike, StrikeError,
     outgoing_velocity_exact, racket_for,

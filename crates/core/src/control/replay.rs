@@ -9,9 +9,9 @@ use core::fmt::Write;
 
 use super::config::ControllerConfig;
 use super::controller::{Commands, ControlEvent, Controller, Phase};
+use super::error::ControlError;
 use crate::estimate::Observation;
 use crate::math::{Real, Vec3, lit};
-use crate::strike::StrikeError;
 
 /// Bytes of one frame record.
 pub const FRAME_BYTES: usize = 20;
@@ -94,16 +94,16 @@ pub fn replay<T: Real, W: Write>(
     frames: &[u8],
     tick_us: u64,
     out: &mut W,
-) -> Result<ReplaySummary, StrikeError> {
+) -> Result<ReplaySummary, ControlError> {
     if tick_us == 0 {
-        return Err(StrikeError::InvalidInput("tick_us must be > 0"));
+        return Err(ControlError::InvalidInput("tick_us must be > 0"));
     }
     let n = frames.len() / FRAME_BYTES;
     let (Some(first), Some(last)) = (
         frame_at::<T>(frames, 0),
         frame_at::<T>(frames, n.saturating_sub(1)),
     ) else {
-        return Err(StrikeError::InvalidInput(
+        return Err(ControlError::InvalidInput(
             "no complete frame in the recording",
         ));
     };
@@ -135,7 +135,7 @@ pub fn replay<T: Real, W: Write>(
             _ => {}
         }
         if tick.is_multiple_of(10) || cmd.event.is_some() {
-            line(out, tick, &cmd).map_err(|_| StrikeError::InvalidInput("output sink failed"))?;
+            line(out, tick, &cmd).map_err(|_| ControlError::Output)?;
         }
         tick += 1;
     }

@@ -17,8 +17,8 @@
 //! with `|a| <= acc_max` avoids them in those cases, so rejecting a profile for them never
 //! rejects a feasible request.
 
-use super::limits::AxisLimits;
 use crate::math::{Real, lit};
+use crate::robot::AxisLimits;
 
 /// Why one axis cannot do its part at the requested time.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

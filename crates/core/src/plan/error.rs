@@ -1,5 +1,6 @@
 //! The error of the planning stage.
 
+use crate::error::InputError;
 use crate::math::Real;
 
 /// Why a planner refused its parameters or its input.
@@ -55,23 +56,19 @@ impl core::fmt::Display for PlanError {
 
 impl core::error::Error for PlanError {}
 
-/// Checks that `x` is finite.
-pub(crate) fn check_finite<T: Real>(x: T, name: &'static str) -> Result<(), PlanError> {
-    if x.is_finite() {
-        Ok(())
-    } else {
-        Err(PlanError::NonFinite(name))
+impl From<InputError> for PlanError {
+    fn from(e: InputError) -> Self {
+        match e {
+            InputError::NonFinite(n) => PlanError::NonFinite(n),
+            InputError::NonPositive(n) => PlanError::NonPositive(n),
+            InputError::OutOfRange(n) => PlanError::OutOfRange(n),
+        }
     }
 }
 
-/// Checks that `x` is finite and `> 0`.
+/// Checks that `x` is finite and `> 0` ([`crate::error`], in this stage's error).
 pub(crate) fn check_positive<T: Real>(x: T, name: &'static str) -> Result<(), PlanError> {
-    check_finite(x, name)?;
-    if x > T::zero() {
-        Ok(())
-    } else {
-        Err(PlanError::NonPositive(name))
-    }
+    Ok(crate::error::check_positive(x, name)?)
 }
 
 /// Checks that `x` is finite and in `[lo, hi]`.
@@ -81,10 +78,5 @@ pub(crate) fn check_range<T: Real>(
     hi: T,
     name: &'static str,
 ) -> Result<(), PlanError> {
-    check_finite(x, name)?;
-    if x >= lo && x <= hi {
-        Ok(())
-    } else {
-        Err(PlanError::OutOfRange(name))
-    }
+    Ok(crate::error::check_range(x, lo, hi, name)?)
 }

@@ -12,13 +12,11 @@
 mod axis_profile;
 mod error;
 mod jerk_profile;
-mod limits;
 mod path;
 mod strike_plan;
 mod yang;
 
 pub use error::PlanError;
-pub use limits::{AXES, Axis, AxisLimits, GantryLimits};
 pub use path::{
     PATH_CAPACITY, PROFILE_CAPACITY, Path, PathPoint, Segment, SegmentGeom, SpeedPhase,
     SpeedProfile, TimeSample, Turn, wrap_angle,

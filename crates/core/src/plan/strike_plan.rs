@@ -26,9 +26,9 @@
 
 use super::axis_profile::{self, AxisFail, eps, fmax, stop_point, tol_pos};
 use super::error::PlanError;
-use super::limits::{AXES, Axis, AxisLimits, GantryLimits};
 use crate::math::{Real, lit, to_f64};
 use crate::motion::{AxisState, AxisTrajectory, Piece};
+use crate::robot::{AXES, Axis, AxisLimits, GantryLimits};
 
 /// Pieces per axis of a [`StrikeTrajectory`]: enough for a jerk-limited axis (approach ≤ 13
 /// — 7 for one profile, 13 for the blend of two —, follow-through 1 + brake 3, return 7);

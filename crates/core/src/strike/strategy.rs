@@ -30,7 +30,8 @@ use super::racket::{PaddleState, RacketParams, racket_for};
 use crate::ball::{BallModel, BallState, Table};
 use crate::math::{Real, Vec2, Vec3, lit};
 use crate::motion::AxisState;
-use crate::plan::{AXES, Axis, DEFAULT_HOME, GantryLimits, PlanError, StrikeInput, check_strike};
+use crate::plan::{DEFAULT_HOME, PlanError, StrikeInput, check_strike};
+use crate::robot::{AXES, Axis, GantryLimits};
 
 /// The fixed-height plane of Su's comparison (refs 8-9): z = 0.22 m.
 pub const DEFAULT_STRIKE_HEIGHT_M: f64 = 0.22;
@@ -1494,7 +1495,7 @@ mod tests {
     use super::super::candidates::post_bounce_candidates;
     use super::*;
     use crate::math::to_f64;
-    use crate::plan::AxisLimits;
+    use crate::robot::AxisLimits;
 
     fn v3<T: Real>(x: f64, y: f64, z: f64) -> Vec3<T> {
         Vec3::new(lit(x), lit(y), lit(z))

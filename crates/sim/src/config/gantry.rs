@@ -3,7 +3,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Axis, ConfigError, check, check3};
+use super::{ConfigError, check, check3};
+
+use pingpong_core::robot::Axis;
 
 /// The gantry: per-axis travel, speed limit and drive; link masses; home pose.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

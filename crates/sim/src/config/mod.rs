@@ -64,47 +64,6 @@ fn check3(v: &[f64; 3], lo: f64, hi: f64, name: &'static str) -> Result<(), Conf
     v.iter().try_for_each(|&x| check(x, lo, hi, name))
 }
 
-/// The five axes of the gantry, in the order of every per-axis array.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-pub enum Axis {
-    /// Prismatic, across the table (X_M = x_T), m.
-    X = 0,
-    /// Prismatic, along the table toward the opponent (Y_M = y_T + 1.37), m.
-    Y = 1,
-    /// Prismatic, up (Z_M = z_T), m.
-    Z = 2,
-    /// Revolute yaw about +Z_M, rad.
-    S = 3,
-    /// Revolute pitch about the yawed X axis, rad.
-    P = 4,
-}
-
-impl Axis {
-    /// All axes in array order.
-    pub const ALL: [Axis; 5] = [Axis::X, Axis::Y, Axis::Z, Axis::S, Axis::P];
-
-    /// Index into the per-axis arrays.
-    pub const fn index(self) -> usize {
-        self as usize
-    }
-
-    /// `true` for the revolute axes S and P.
-    pub const fn is_rotary(self) -> bool {
-        matches!(self, Axis::S | Axis::P)
-    }
-
-    /// The axis's letter.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Axis::X => "X",
-            Axis::Y => "Y",
-            Axis::Z => "Z",
-            Axis::S => "S",
-            Axis::P => "P",
-        }
-    }
-}
-
 /// Everything the world needs.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]

@@ -40,7 +40,7 @@
 //!
 //! [`World`]: crate::world::World
 //! [`Controller`]: pingpong_core::control::Controller
-//! [`AxisDrivers`]: pingpong_core::control::AxisDrivers
+//! [`AxisDrivers`]: pingpong_core::drive::AxisDrivers
 //! [`racket_for`]: pingpong_core::strike::racket_for
 //! [`plan_strike`]: pingpong_core::plan::plan_strike
 
@@ -64,7 +64,7 @@ pub use summary::{Summary, summarise};
 
 use crate::drive::DriveMismatch;
 use crate::launcher::LaunchError;
-use pingpong_core::strike::StrikeError;
+use pingpong_core::control::ControlError;
 
 /// Why a trial could not be run.
 #[derive(Debug)]
@@ -73,11 +73,11 @@ pub enum TrialError {
     /// The world's configuration was refused.
     Config(crate::config::ConfigError),
     /// The controller's configuration was refused.
-    Controller(StrikeError),
+    Controller(ControlError),
     /// The world and the controller do not fit together.
     Mismatch(DriveMismatch),
     /// The core's drivers failed.
-    Drive(pingpong_core::control::DriveError),
+    Drive(pingpong_core::drive::DriveError),
     /// The parametric launcher found no shot.
     Launch(LaunchError),
     /// A setup value is out of range.
@@ -111,8 +111,8 @@ impl From<DriveMismatch> for TrialError {
     }
 }
 
-impl From<pingpong_core::control::DriveError> for TrialError {
-    fn from(e: pingpong_core::control::DriveError) -> Self {
+impl From<pingpong_core::drive::DriveError> for TrialError {
+    fn from(e: pingpong_core::drive::DriveError) -> Self {
         TrialError::Drive(e)
     }
 }

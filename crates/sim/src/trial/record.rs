@@ -3,7 +3,9 @@
 
 use serde::Serialize;
 
-use pingpong_core::control::{AbandonReason, DriveStats};
+use pingpong_core::control::AbandonReason;
+
+use pingpong_core::drive::DriveStats;
 use pingpong_core::math::Vec3;
 
 use super::OracleRecord;

@@ -4,10 +4,12 @@
 use std::collections::VecDeque;
 use std::time::Instant;
 
-use pingpong_core::control::{AxisDrivers, Commands, ControlEvent, Controller, Phase, StrikeInfo};
+use pingpong_core::control::{Commands, ControlEvent, Controller, Phase, StrikeInfo};
+
+use pingpong_core::drive::AxisDrivers;
 use pingpong_core::estimate::Observation as CoreObservation;
 use pingpong_core::motion::AxisState;
-use pingpong_core::plan::AXES;
+use pingpong_core::robot::AXES;
 
 use super::record::{abandon_name, arr};
 use super::{

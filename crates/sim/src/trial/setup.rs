@@ -1,7 +1,9 @@
 //! A trial's setup: the world, the controller and their drivers ([`TrialSetup`]), the
 //! incoming ball ([`Incoming`]) and the trial's seed ([`trial_seed`]).
 
-use pingpong_core::control::{Controller, ControllerConfig, DriveConfig};
+use pingpong_core::control::{Controller, ControllerConfig};
+
+use pingpong_core::drive::DriveConfig;
 use pingpong_core::strike::Strategy;
 
 use super::{Oracle, TrialError};

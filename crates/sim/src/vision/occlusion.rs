@@ -13,9 +13,11 @@ use rapier3d::prelude::{Pose, Vector};
 use pingpong_core::ball::Table;
 use pingpong_core::math::Vec3;
 
-use crate::config::{Axis, GantryConfig};
+use crate::config::GantryConfig;
+
 use crate::gantry::Gantry;
 use crate::paddle::to_glam;
+use pingpong_core::robot::Axis;
 
 /// Thickness of the table top, m.
 const TABLE_THICKNESS_M: f64 = 0.025;

@@ -1,28 +1,30 @@
-//! Kinematic limits of the five gantry axes (X, Y, Z rails, yaw S, pitch P), in frame M.
+//! The robot: its five axes (X, Y, Z rails, yaw S, pitch P) and their kinematic limits.
 //!
-//! Frame M: origin on the robot's end line at its centre, on the table surface; X_M across
-//! the table, Y_M toward the opponent, Z up. S (yaw) and P (pitch) are the paddle's two
-//! rotary axes, in rad. The default is Su et al.'s table 1 for travel and speed, with the
-//! accelerations chosen in `docs/planning.md` (the papers give none beyond Yang's 4.5 m/s²).
+//! Positions are in frame M ([`crate::frames`]): origin on the robot's end line at its
+//! centre, on the table surface; X_M across the table, Y_M toward the opponent, Z up. S (yaw)
+//! and P (pitch) are the paddle's two rotary axes, in rad. Every per-axis array of the core
+//! (`[_; AXES]`) is in [`Axis`] order. The default limits are Su et al.'s table 1 for travel
+//! and speed, with the accelerations chosen in `docs/planning.md` (the papers give none
+//! beyond Yang's 4.5 m/s²).
 
-use super::error::{PlanError, check_finite, check_positive};
+use crate::error::{InputError, check_finite, check_positive};
 use crate::math::{Real, lit};
 
 /// Number of axes of the gantry.
 pub const AXES: usize = 5;
 
 /// One of the five axes, in the order of every `[_; 5]` array of the planner.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Axis {
-    /// X rail, m (across the table).
+    /// X rail, prismatic, across the table (X_M = x_T), m.
     X = 0,
-    /// Y rail, m (toward the opponent).
+    /// Y rail, prismatic, along the table toward the opponent (Y_M = y_T + 1.37), m.
     Y = 1,
-    /// Z rail, m (up).
+    /// Z rail, prismatic, up (Z_M = z_T), m.
     Z = 2,
-    /// Yaw S of the paddle, rad.
+    /// Yaw S of the paddle, revolute about +Z_M, rad.
     S = 3,
-    /// Pitch P of the paddle, rad.
+    /// Pitch P of the paddle, revolute about the yawed X axis, rad.
     P = 4,
 }
 
@@ -33,6 +35,11 @@ impl Axis {
     /// Index into the `[_; 5]` arrays.
     pub const fn index(self) -> usize {
         self as usize
+    }
+
+    /// `true` for the revolute axes S and P.
+    pub const fn is_rotary(self) -> bool {
+        matches!(self, Axis::S | Axis::P)
     }
 
     /// One-letter name.
@@ -91,11 +98,11 @@ impl<T: Real> AxisLimits<T> {
 
     /// Checks: every value finite, `min < max`, `vel_max`, `acc_max` (and `jerk_max` when
     /// set) strictly positive. `name` is the error's payload.
-    pub fn validate(&self, name: &'static str) -> Result<(), PlanError> {
+    pub fn validate(&self, name: &'static str) -> Result<(), InputError> {
         check_finite(self.min, name)?;
         check_finite(self.max, name)?;
         if self.min >= self.max {
-            return Err(PlanError::OutOfRange(name));
+            return Err(InputError::OutOfRange(name));
         }
         check_positive(self.vel_max, name)?;
         check_positive(self.acc_max, name)?;
@@ -106,11 +113,11 @@ impl<T: Real> AxisLimits<T> {
         // overflow in f32.
         let big = lit::<T>(1.0e6);
         if self.min.abs() > big || self.max.abs() > big || self.vel_max > big {
-            return Err(PlanError::OutOfRange(name));
+            return Err(InputError::OutOfRange(name));
         }
         let tiny = lit::<T>(1.0e-6);
         if self.acc_max < tiny || self.jerk_max.is_some_and(|j| j < tiny) {
-            return Err(PlanError::OutOfRange(name));
+            return Err(InputError::OutOfRange(name));
         }
         Ok(())
     }
@@ -226,7 +233,7 @@ impl<T: Real> GantryLimits<T> {
     }
 
     /// Validates every axis ([`AxisLimits::validate`]); the error names the axis.
-    pub fn validate(&self) -> Result<(), PlanError> {
+    pub fn validate(&self) -> Result<(), InputError> {
         const NAMES: [&str; AXES] = [
             "limits of axis X",
             "limits of axis Y",
@@ -262,22 +269,22 @@ mod tests {
         let bad = l.with_axis(Axis::Y, AxisLimits::new(1.0, 0.0, 1.0, 1.0));
         assert_eq!(
             bad.validate(),
-            Err(PlanError::OutOfRange("limits of axis Y"))
+            Err(InputError::OutOfRange("limits of axis Y"))
         );
         let bad = l.with_axis(Axis::Z, AxisLimits::new(0.0, 1.0, f64::NAN, 1.0));
         assert_eq!(
             bad.validate(),
-            Err(PlanError::NonFinite("limits of axis Z"))
+            Err(InputError::NonFinite("limits of axis Z"))
         );
         let bad = l.with_axis(Axis::S, AxisLimits::new(0.0, 1.0, 1.0, -1.0));
         assert_eq!(
             bad.validate(),
-            Err(PlanError::NonPositive("limits of axis S"))
+            Err(InputError::NonPositive("limits of axis S"))
         );
         let bad = l.with_jerk_max([None, None, None, None, Some(0.0)]);
         assert_eq!(
             bad.validate(),
-            Err(PlanError::NonPositive("limits of axis P"))
+            Err(InputError::NonPositive("limits of axis P"))
         );
     }
 }
