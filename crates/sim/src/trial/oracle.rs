@@ -209,16 +209,11 @@ pub fn reachability_of(setup: &TrialSetup, ball: &mut dyn OracleBall) -> OracleR
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::SimConfig;
-    use pingpong_core::control::ControllerConfig;
-
-    fn setup() -> TrialSetup {
-        TrialSetup::new(SimConfig::default(), ControllerConfig::default()).expect("fits")
-    }
+    use crate::trial::setup::default_setup;
 
     #[test]
     fn the_oracle_sees_the_box_and_the_bounce() {
-        let s = setup();
+        let s = default_setup();
         let nominal = TruthPhysics::nominal(&s.sim.ball, &s.sim.paddle);
         // A rally ball toward the middle of the robot's half: reachable.
         let good = BallState::new(

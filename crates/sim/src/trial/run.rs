@@ -323,11 +323,8 @@ pub(crate) fn run_trial_with(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::trial::setup::default_setup;
     use pingpong_core::control::ControllerConfig;
-
-    fn setup() -> TrialSetup {
-        TrialSetup::new(SimConfig::default(), ControllerConfig::default()).expect("fits")
-    }
 
     /// The stereo model's frames reach the controller with their covariance when the
     /// camera system provides it, and the ball is returned.
@@ -361,7 +358,7 @@ mod tests {
     /// One trial end to end: a hit, judged, within the limits, home at the end.
     #[test]
     fn a_launched_ball_is_returned() {
-        let s = setup();
+        let s = default_setup();
         let r = run_trial(&s, 11, 0, &Incoming::Launcher).expect("runs");
         assert_eq!(r.limit_violations, 0);
         assert_eq!(r.command_mismatches, 0);

@@ -84,14 +84,16 @@ pub fn trial_seed(seed: u64, index: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// The default world and controller (tests).
+#[cfg(test)]
+pub(crate) fn default_setup() -> TrialSetup {
+    TrialSetup::new(SimConfig::default(), ControllerConfig::default()).expect("fits")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::trial::run_rally;
-
-    fn setup() -> TrialSetup {
-        TrialSetup::new(SimConfig::default(), ControllerConfig::default()).expect("fits")
-    }
 
     #[test]
     fn setups_that_do_not_fit_are_refused() {
@@ -114,7 +116,7 @@ mod tests {
             Err(TrialError::Config(_))
         ));
         // The referee judges against the controller's target.
-        let s = setup();
+        let s = default_setup();
         let t = s.controller.target.point_xy_m;
         assert_eq!(s.sim.referee.target_t, [t.x, t.y]);
         assert!(matches!(run_rally(&s, 1, 0), Err(TrialError::Setup(_))));
