@@ -19,6 +19,7 @@ from pingpong.pulse import StepGenerator
 from pingpong.strike import (
     RacketState,
     StrikeEvaluation,
+    StrikeOptions,
     StrikePoint,
     StrikeSelection,
     StrikeTables,
@@ -34,6 +35,7 @@ __all__ += ["InfeasibleError", "StrikeTrajectory", "YangPlan", "default_limits",
 __all__ += [
     "RacketState",
     "StrikeEvaluation",
+    "StrikeOptions",
     "StrikePoint",
     "StrikeSelection",
     "StrikeTables",

@@ -26,12 +26,15 @@ import json
 import math
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from pingpong import config as _config
 from pingpong import demo
+
+if TYPE_CHECKING:
+    from pingpong._core_types import TrialSummary
 
 #: Version of the ``trials --json`` file layout.
 TRIALS_JSON_FORMAT = 1
@@ -222,7 +225,7 @@ def _jsonable(x: Any) -> Any:
     return x
 
 
-def _print_summary(s: dict[str, Any]) -> None:
+def _print_summary(s: TrialSummary) -> None:
     from pingpong.sim import wilson_interval
 
     lo, hi = wilson_interval(int(s["returned_reachable"]), int(s["reachable"]))

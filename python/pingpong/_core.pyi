@@ -1,10 +1,27 @@
 """Type stubs of the Rust extension ``pingpong._core`` (f64)."""
 
 from collections.abc import Callable, Sequence
-from typing import Any, Literal, Self, final
+from typing import Literal, Self, final
 
 import numpy as np
 import numpy.typing as npt
+
+from pingpong._core_types import (
+    BounceDict,
+    Commands,
+    CrossingDict,
+    EstimateDict,
+    EvaluationDict,
+    PreparedFlightsDict,
+    QualityDict,
+    RunConfigDict,
+    SelectOptionsDict,
+    TraceDict,
+    TrackDict,
+    TrialsDict,
+    YangInfoDict,
+    YangPlanDict,
+)
 
 # The extension's classes are pyo3 classes: not subclassable (@final); their constructors are
 # `__new__` (pyo3 #[new]). Defaults that are Rust constants show as `...` in the runtime
@@ -65,12 +82,12 @@ class Predictor:
         self, t_s: float, position: tuple[float, float, float]
     ) -> Literal["buffering", "initialized", "accepted", "rejected", "reinitialized", "other"]: ...
     def reset(self) -> None: ...
-    def estimate(self) -> dict[str, Any] | None: ...
-    def quality(self) -> dict[str, Any]: ...
-    def predict_bounce(self, own_half: bool = True) -> dict[str, Any] | None: ...
+    def estimate(self) -> EstimateDict | None: ...
+    def quality(self) -> QualityDict: ...
+    def predict_bounce(self, own_half: bool = True) -> BounceDict | None: ...
     def predict_crossing(
         self, axis: str, value_m: float, direction: str = "rising", after_own_bounce: bool = True
-    ) -> dict[str, Any] | None: ...
+    ) -> CrossingDict | None: ...
 
 # --- planning (crates/py/src/plan.rs) ---
 
@@ -86,8 +103,8 @@ def yang_paper_params() -> dict[str, float]: ...
 
 @final
 class YangPlan:
-    def as_dict(self) -> dict[str, Any]: ...
-    def info(self) -> dict[str, Any]: ...
+    def as_dict(self) -> YangPlanDict: ...
+    def info(self) -> YangInfoDict: ...
     def sample_time(self, ts: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
     def sample_length(self, ss: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
 
@@ -153,9 +170,9 @@ def select_strike(
     position: tuple[float, float, float],
     velocity: tuple[float, float, float],
     spin: tuple[float, float, float],
-    options: dict[str, Any],
+    options: SelectOptionsDict,
     limits: npt.NDArray[np.float64] | None = None,
-) -> dict[str, Any]: ...
+) -> EvaluationDict: ...
 
 # --- simulator trials (crates/py/src/sim.rs) ---
 
@@ -171,7 +188,7 @@ def run_trials(
     threads: int | None = None,
     chunk: int | None = None,
     progress: Callable[[int], object] | None = None,
-) -> dict[str, Any]: ...
+) -> TrialsDict: ...
 def trace_trial(
     state: Sequence[float],
     strategy: str = "fuzzy",
@@ -182,15 +199,15 @@ def trace_trial(
     outliers: float = 0.005,
     height_m: float = ...,  # DEFAULT_STRIKE_HEIGHT_M (0.22)
     plane_y_m: float = 0.2,
-) -> dict[str, Any]: ...
+) -> TraceDict: ...
 
 # --- run configuration (crates/py/src/config.rs) ---
 
-def parse_config(text: str) -> dict[str, dict[str, Any]]: ...
+def parse_config(text: str) -> RunConfigDict: ...
 
 # --- recorded tracks (crates/py/src/tracks.rs) ---
 
-def load_tracks(path: str) -> tuple[list[dict[str, Any]], list[str]]: ...
+def load_tracks(path: str) -> tuple[list[TrackDict], list[str]]: ...
 def save_tracks(
     path: str,
     tracks: Sequence[
@@ -210,7 +227,7 @@ def prepare_flights(
     min_speed_m_s: float = 0.5,
     min_flight_frames: int = 8,
     window: int = 7,
-) -> dict[str, Any]: ...
+) -> PreparedFlightsDict: ...
 def track_crossing_z(
     t_s: npt.NDArray[np.float64],
     pos_m: npt.NDArray[np.float64],
@@ -255,6 +272,6 @@ class Controller:
     def phase(self) -> str: ...
     def tick(
         self, now_us: int, frame: tuple[int, tuple[float, float, float]] | None = None, estop: bool = False
-    ) -> dict[str, Any]: ...
+    ) -> Commands: ...
     def plan(self) -> tuple[StrikeTrajectory, int] | None: ...
     def reset(self, now_us: int) -> None: ...

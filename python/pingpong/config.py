@@ -47,6 +47,7 @@ from types import MappingProxyType
 from typing import Any, Literal
 
 from pingpong import _core
+from pingpong._core_types import RunConfigDict
 from pingpong.sim import (
     DEFAULT_DROP,
     DEFAULT_HEIGHT_M,
@@ -63,7 +64,7 @@ DEFAULT_DEMO_LIMIT = 300
 VisionModel = Literal["isotropic", "stereo"]
 
 #: Every section at its defaults, from the Rust parser.
-_DEFAULTS: dict[str, Any] = _core.parse_config("")
+_DEFAULTS: RunConfigDict = _core.parse_config("")
 
 
 @dataclass(frozen=True)
@@ -237,7 +238,20 @@ def loads(text: str) -> Config:
     cameras = tuple(CameraSection.of(c) for c in v["cameras"])
     return Config(
         sim=SimSection(seed=s["seed"]),
-        vision=VisionSection(**{**v, "cameras": cameras}),
+        vision=VisionSection(
+            model=v["model"],
+            rate_hz=v["rate_hz"],
+            latency_ms=v["latency_ms"],
+            jitter_ms=v["jitter_ms"],
+            noise_mm=v["noise_mm"],
+            drop=v["drop"],
+            outliers=v["outliers"],
+            outlier_min_m=v["outlier_min_m"],
+            outlier_max_m=v["outlier_max_m"],
+            provides_covariance=v["provides_covariance"],
+            occlusion=v["occlusion"],
+            cameras=cameras,
+        ),
         estimator=_frozen(d["estimator"]),
         randomise=_frozen(d["randomise"]),
         strategy=StrategySection(name=t["name"], height_m=t["height_m"], plane_y_m=t["plane_y_m"]),

@@ -5,43 +5,20 @@ hitting cycle (waiting → tracking → approach → follow-through → return),
 from __future__ import annotations
 
 import numbers
-from typing import Any, Literal, TypedDict, cast
+from typing import Any, Literal, cast
 
 import numpy as np
 
 from pingpong import _core
-from pingpong._validate import FloatArray, as_float, vec3
+# The tick's output types, defined once with the stub (re-exported here).
+from pingpong._core_types import Commands as Commands
+from pingpong._core_types import EventName as EventName
+from pingpong._core_types import PhaseName as PhaseName
+from pingpong._core_types import StrikeDict as StrikeDict
+from pingpong._validate import as_float, vec3
 from pingpong.plan import StrikeTrajectory
 
-PhaseName = Literal["waiting", "tracking", "approach", "follow_through", "return", "estop"]
-EventName = Literal[
-    "tracking", "planned", "prepositioned", "hit", "abandoned", "home", "estop", "frame_refused"
-]
 StrategyName = Literal["fuzzy", "fixed-height", "virtual-plane"]
-
-
-class StrikeDict(TypedDict):
-    """The strike being executed (frame M for the pose, frame T for the ball)."""
-
-    t_hit_us: int
-    pose: list[float]
-    paddle_velocity: tuple[float, float, float]
-    ball_position: tuple[float, float, float]
-    ball_velocity: tuple[float, float, float]
-    ball_spin: tuple[float, float, float]
-    outgoing_velocity: tuple[float, float, float]
-    strategy: str
-
-
-class Commands(TypedDict):
-    """One tick's output. ``reference``: (5, 3) rows X, Y, Z, S, P of ``pos, vel, acc``."""
-
-    phase: PhaseName
-    reference: FloatArray
-    plan_id: int
-    event: EventName | None
-    abandon_reason: Literal["unreachable", "lost_frames", "ball_gone"] | None
-    strike: StrikeDict | None
 
 
 def _us(x: Any, name: str) -> int:
@@ -102,7 +79,7 @@ class Controller:
             if not isinstance(frame, (tuple, list)) or len(frame) != 2:
                 raise ValueError("frame must be (t_us, (x, y, z)) or None")
             f = (_us(frame[0], "frame t_us"), vec3(frame[1], "frame position"))
-        return cast(Commands, self._c.tick(now, f, bool(estop)))
+        return self._c.tick(now, f, bool(estop))
 
     def plan(self) -> tuple[StrikeTrajectory, int] | None:
         """The active plan and the tick time (µs) of its time 0, or None before any plan."""

@@ -21,6 +21,9 @@ from typing import Any, Literal
 import numpy as np
 
 from pingpong import _core
+from pingpong._core_types import Infeasibility as Infeasibility
+from pingpong._core_types import Mode as Mode
+from pingpong._core_types import YangPlanDict
 from pingpong._validate import FloatArray, as_float, as_float_array
 
 #: The exception of :func:`plan_strike`'s refusals: a ``ValueError`` with ``reason`` (str) and
@@ -55,8 +58,6 @@ DEFAULT_HOME: tuple[float, ...] = tuple(_core.DEFAULT_HOME)
 #: Default follow-through at constant strike velocity, s.
 DEFAULT_FOLLOW_THROUGH_S: float = float(_core.DEFAULT_FOLLOW_THROUGH_S)
 
-Mode = Literal["abandon", "straight", "curved"]
-Infeasibility = Literal["abandoned", "approach_time_non_positive", "acceleration_too_low"]
 
 
 def yang_paper_params() -> dict[str, float]:
@@ -141,7 +142,7 @@ class YangPlan:
         self.z = info["z"]
         self.pitch = info["pitch"]
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self) -> YangPlanDict:
         """The paper's quantities (a fresh copy).
 
         Keys: ``mode``; ``points`` (``P1``..``P5``, ``O1``..``O3`` -> (x, y) or None when the
@@ -151,7 +152,7 @@ class YangPlan:
         abandoned); ``t1``, s, and ``v_ap``, m/s (None unless feasible); ``v_rtn1`` (curved),
         ``v_rtn2``, m/s; ``theta_s``, rad (paddle yaw from +Y); ``feasible``.
         """
-        d = dict(self._d)
+        d = self._d.copy()
         d["points"] = dict(self._d["points"])
         d["segments"] = list(self._d["segments"])
         return d

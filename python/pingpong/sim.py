@@ -26,7 +26,10 @@ import numpy.typing as npt
 
 from pingpong import _core
 from pingpong._validate import FloatArray, as_float, as_float_array
-from pingpong.strike import StrikeEvaluation, _strike, _tables
+from pingpong._core_types import TraceRecord as TraceRecord
+from pingpong._core_types import TraceStrike as TraceStrike
+from pingpong._core_types import TrialSummary as TrialSummary
+from pingpong.strike import StrikeEvaluation, _evaluation
 
 StrategyName = Literal["fuzzy", "fixed-height", "virtual-plane"]
 
@@ -72,7 +75,7 @@ class TrialResults:
         error: None, or why the trial could not be run.
     """
 
-    summary: dict[str, Any]
+    summary: TrialSummary
     landing_xy: FloatArray
     landing_error_m: FloatArray
     returned: npt.NDArray[np.bool_]
@@ -88,7 +91,7 @@ class TrialResults:
     @property
     def strategy(self) -> str:
         """The strategy's name."""
-        return str(self.summary["strategy"])
+        return self.summary["strategy"]
 
     def __len__(self) -> int:
         return len(self.verdict)
@@ -283,7 +286,7 @@ class TrialTrace:
     index: int
     height_m: float
     plane_y_m: float
-    record: dict[str, Any]
+    record: TraceRecord
     t_s: FloatArray
     ball_xyz: FloatArray
     frames_delivered: npt.NDArray[np.int64]
@@ -299,13 +302,13 @@ class TrialTrace:
     @property
     def verdict(self) -> str:
         """The referee's verdict (``legal``, ``no_hit``, ...)."""
-        return str(self.record["verdict"])
+        return self.record["verdict"]
 
     @property
-    def strike(self) -> dict[str, Any] | None:
+    def strike(self) -> TraceStrike | None:
         """The controller's strike against the actual hit (see ``record``), or None."""
         s = self.record["strike"]
-        return None if s is None else dict(s)
+        return None if s is None else s.copy()
 
     def tick_at(self, t_s: float) -> int:
         """Index of the first tick at or after ``t_s`` (world s), clipped to the trace."""
@@ -361,18 +364,13 @@ def trace_trial(
     run_seed = _seed(seed)
     d = _core.trace_trial([float(v) for v in arr], name, run_seed, int(index), noise, p_drop, p_out, h, y)
     sel = d["selection"]
-    evaluation = None
-    if sel is not None:
-        strike = None if sel["strike"] is None else _strike(sel["strike"])
-        reason = None if sel["reason"] is None else str(sel["reason"])
-        evaluation = StrikeEvaluation(str(sel["strategy"]), strike, reason, _tables(sel))
     return TrialTrace(
         strategy=name,
         seed=run_seed,
         index=int(index),
         height_m=h,
         plane_y_m=y,
-        record=dict(d["record"]),
+        record=d["record"],
         t_s=d["t_s"],
         ball_xyz=d["ball"],
         frames_delivered=d["frames_delivered"],
@@ -382,6 +380,6 @@ def trace_trial(
         executed_vel=d["executed_vel"],
         frames=d["frames"],
         plan_t_s=d["plan_t_s"],
-        selection=evaluation,
+        selection=None if sel is None else _evaluation(sel),
         selection_t_s=None if sel is None else float(sel["t_s"]),
     )

@@ -12,7 +12,7 @@ shifted by (0, -1.37, 0) (same axes). SI units. See ``docs/strike.md``.
 - :func:`select_strike` -> :class:`StrikeSelection`: the strike point of a strategy
   (``"fuzzy"``, ``"fixed-height"``, ``"virtual-plane"``) on the predicted post-bounce path,
   with the candidates' criteria; :func:`evaluate_strike` returns the same tables when no point
-  is feasible.
+  is feasible. Both take their options as one :class:`StrikeOptions`.
 
 Bad input raises ``ValueError`` (``TypeError`` for wrong types); a valid request without a
 solution raises :class:`InfeasibleError` (a ``ValueError`` with ``reason``).
@@ -27,6 +27,7 @@ import numpy as np
 import numpy.typing as npt
 
 from pingpong import _core
+from pingpong._core_types import EvaluationDict, SelectOptionsDict, StrikePointDict
 from pingpong._validate import FloatArray, as_float, as_float_array, vec3
 
 #: Valid requests without a solution (net in the way, joint limits, no reachable point):
@@ -295,58 +296,63 @@ def _arr(x: Any) -> FloatArray:
     return np.asarray(x, dtype=np.float64)
 
 
-def _strike(d: dict[str, Any]) -> StrikePoint:
+def _strike(d: StrikePointDict) -> StrikePoint:
     return StrikePoint(
-        source=str(d["source"]),
-        index=int(d["index"]),
+        source=d["source"],
+        index=d["index"],
         position=_arr(d["position"]),
         position_robot=_arr(d["position_robot"]),
-        t_s=float(d["t_s"]),
-        time_left_s=float(d["time_left_s"]),
-        along_m=float(d["along_m"]),
+        t_s=d["t_s"],
+        time_left_s=d["time_left_s"],
+        along_m=d["along_m"],
         ball_velocity=_arr(d["ball_velocity"]),
         ball_spin=_arr(d["ball_spin"]),
         outgoing_velocity=_arr(d["outgoing_velocity"]),
-        flight_time_s=float(d["flight_time_s"]),
-        outgoing_method=str(d["outgoing_method"]),
+        flight_time_s=d["flight_time_s"],
+        outgoing_method=d["outgoing_method"],
         paddle=RacketState(
             _arr(d["paddle_normal"]),
             _arr(d["paddle_velocity"]),
-            float(d["paddle_yaw_rad"]),
-            float(d["paddle_pitch_rad"]),
+            d["paddle_yaw_rad"],
+            d["paddle_pitch_rad"],
         ),
-        min_time_s=float(d["min_time_s"]),
+        min_time_s=d["min_time_s"],
         region_criteria=_arr(d["region_criteria"]),
-        region_distance=float(d["region_distance"]),
-        position_distance_m=float(d["position_distance_m"]),
-        velocity_distance_mps=float(d["velocity_distance_mps"]),
+        region_distance=d["region_distance"],
+        position_distance_m=d["position_distance_m"],
+        velocity_distance_mps=d["velocity_distance_mps"],
     )
 
 
-def _tables(d: dict[str, Any]) -> StrikeTables:
-    best = d["stage1_best"]
+def _tables(d: EvaluationDict) -> StrikeTables:
     return StrikeTables(
-        bounce_t_s=float(d["bounce_t_s"]),
+        bounce_t_s=d["bounce_t_s"],
         bounce_point=_arr(d["bounce_point"]),
-        path_end=str(d["path_end"]),
-        candidate_t_s=_arr(d["candidate_t_s"]),
-        candidate_along_m=_arr(d["candidate_along_m"]),
-        candidate_positions=_arr(d["candidate_positions"]),
-        candidate_velocities=_arr(d["candidate_velocities"]),
-        criteria=_arr(d["criteria"]),
-        region_distance=_arr(d["region_distance"]),
-        distances=_arr(d["distances"]),
-        feasible=np.asarray(d["feasible"], dtype=np.bool_),
+        path_end=d["path_end"],
+        candidate_t_s=d["candidate_t_s"],
+        candidate_along_m=d["candidate_along_m"],
+        candidate_positions=d["candidate_positions"],
+        candidate_velocities=d["candidate_velocities"],
+        criteria=d["criteria"],
+        region_distance=d["region_distance"],
+        distances=d["distances"],
+        feasible=d["feasible"],
         reasons=tuple(d["reasons"]),
-        stage1_best=None if best is None else int(best),
-        stage2_t_s=_arr(d["stage2_t_s"]),
-        stage2_along_m=_arr(d["stage2_along_m"]),
-        stage2_positions=_arr(d["stage2_positions"]),
-        stage2_criteria=_arr(d["stage2_criteria"]),
-        stage2_distances=_arr(d["stage2_distances"]),
-        stage2_feasible=np.asarray(d["stage2_feasible"], dtype=np.bool_),
+        stage1_best=d["stage1_best"],
+        stage2_t_s=d["stage2_t_s"],
+        stage2_along_m=d["stage2_along_m"],
+        stage2_positions=d["stage2_positions"],
+        stage2_criteria=d["stage2_criteria"],
+        stage2_distances=d["stage2_distances"],
+        stage2_feasible=d["stage2_feasible"],
         stage2_reasons=tuple(d["stage2_reasons"]),
     )
+
+
+def _evaluation(d: EvaluationDict) -> StrikeEvaluation:
+    """The core's evaluation as the typed answer (also ``pingpong.sim.trace_trial``'s)."""
+    strike = None if d["strike"] is None else _strike(d["strike"])
+    return StrikeEvaluation(d["strategy"], strike, d["reason"], _tables(d))
 
 
 def _choice(name: str, allowed: tuple[str, ...], value: Any) -> str:
@@ -357,170 +363,22 @@ def _choice(name: str, allowed: tuple[str, ...], value: Any) -> str:
     return value
 
 
-def _evaluate(
-    position: Any,
-    velocity: Any,
-    spin: Any,
-    strategy: str,
-    *,
-    t_now: float,
-    z_m: float,
-    y_m: float,
-    land_point: Any,
-    land_speed_xy: float,
-    restitution: float,
-    stage2_points: int,
-    reading: str,
-    penalty: str,
-    outgoing: str,
-    reach: str,
-    bounce: str,
-    candidate_first_m: float,
-    candidate_spacing_m: float,
-    candidate_count: int,
-    pose: Any,
-    limits: Any,
-) -> dict[str, Any]:
-    p = vec3(position, "position")
-    v = vec3(velocity, "velocity")
-    w = vec3(spin, "spin")
-    _choice("strategy", ("fuzzy", "fixed-height", "virtual-plane"), strategy)
-    lp = as_float_array(land_point, "land_point", (2,))
-    x_l, y_l = float(lp[0]), float(lp[1])
-    if y_l <= 0.0:
-        raise ValueError(
-            f"land_point must be on the opponent's half (y > 0 in frame T), got y = {y_l}"
-        )
-    if abs(x_l) > _HALF_WIDTH_M or y_l > _HALF_LENGTH_M:
-        raise ValueError(f"land_point ({x_l}, {y_l}) must be on the table")
-    for name, n, lo, hi in (
-        ("stage2_points", stage2_points, 1, 16),
-        ("candidate_count", candidate_count, 1, 16),
-    ):
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
-            raise TypeError(f"{name} must be an int, not {type(n).__name__}")
-        if not lo <= int(n) <= hi:
-            raise ValueError(f"{name} must be in {lo}..{hi}, got {n}")
-    e = as_float(restitution, "restitution", positive=True)
-    if e > 1.0:
-        raise ValueError(f"restitution must be in (0, 1], got {e}")
-    z = as_float(z_m, "z_m")
-    if z <= 0.02:
-        raise ValueError(f"z_m must be above the ball radius (0.02 m), got {z}")
-    spacing = as_float(candidate_spacing_m, "candidate_spacing_m", positive=True)
-    first = as_float(candidate_first_m, "candidate_first_m")
-    if first < 0.0:
-        raise ValueError(f"candidate_first_m must be >= 0, got {first}")
-    options: dict[str, Any] = {
-        "strategy": strategy,
-        "t_now": as_float(t_now, "t_now"),
-        "z_m": z,
-        "y_m": as_float(y_m, "y_m"),
-        "land_point": [x_l, y_l],
-        "land_speed_xy": as_float(land_speed_xy, "land_speed_xy", positive=True),
-        "restitution": e,
-        "stage2_points": int(stage2_points),
-        "reading": _choice("reading", ("mirror", "paper"), reading),
-        "penalty": _choice("penalty", ("exp-1", "printed"), penalty),
-        "outgoing": _choice("outgoing", ("exact", "paper"), outgoing),
-        "reach": _choice("reach", ("planner", "bound"), reach),
-        "bounce": _choice("bounce", ("auto", "ahead", "behind"), bounce),
-        "candidate_first_m": first,
-        "candidate_spacing_m": spacing,
-        "candidate_count": int(candidate_count),
-        "pose": None if pose is None else [float(x) for x in as_float_array(pose, "pose", (5,))],
-    }
-    lim = None if limits is None else as_float_array(limits, "limits", (5, 4))
-    return _core.select_strike(p, v, w, options, lim)
+def _count(name: str, n: Any, lo: int, hi: int) -> int:
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
+        raise TypeError(f"{name} must be an int, not {type(n).__name__}")
+    if not lo <= int(n) <= hi:
+        raise ValueError(f"{name} must be in {lo}..{hi}, got {n}")
+    return int(n)
 
 
-def evaluate_strike(
-    position: Any,
-    velocity: Any,
-    spin: Any,
-    strategy: Strategy = "fuzzy",
-    *,
-    t_now: float = 0.0,
-    z_m: float = DEFAULT_STRIKE_HEIGHT_M,
-    y_m: float = 0.2,
-    land_point: Any = (0.0, 0.9),
-    land_speed_xy: float = 5.0,
-    restitution: float = MPI_RACKET_RESTITUTION,
-    stage2_points: int = 5,
-    reading: Literal["mirror", "paper"] = "mirror",
-    penalty: Literal["exp-1", "printed"] = "exp-1",
-    outgoing: Literal["exact", "paper"] = "exact",
-    reach: Literal["planner", "bound"] = "planner",
-    bounce: Literal["auto", "ahead", "behind"] = "auto",
-    candidate_first_m: float = 0.07,
-    candidate_spacing_m: float = 0.07,
-    candidate_count: int = 12,
-    pose: Any = None,
-    limits: Any = None,
-) -> StrikeEvaluation:
-    """:func:`select_strike`, keeping the tables when no point is feasible (``strike`` is
-    None and ``reason`` says why). Raises only for bad input and for balls that do not
-    bounce on the robot's half (:class:`InfeasibleError`)."""
-    d = _evaluate(
-        position,
-        velocity,
-        spin,
-        strategy,
-        t_now=t_now,
-        z_m=z_m,
-        y_m=y_m,
-        land_point=land_point,
-        land_speed_xy=land_speed_xy,
-        restitution=restitution,
-        stage2_points=stage2_points,
-        reading=reading,
-        penalty=penalty,
-        outgoing=outgoing,
-        reach=reach,
-        bounce=bounce,
-        candidate_first_m=candidate_first_m,
-        candidate_spacing_m=candidate_spacing_m,
-        candidate_count=candidate_count,
-        pose=pose,
-        limits=limits,
-    )
-    strike = None if d["strike"] is None else _strike(d["strike"])
-    reason = None if d["reason"] is None else str(d["reason"])
-    return StrikeEvaluation(str(d["strategy"]), strike, reason, _tables(d))
+@dataclass(frozen=True, kw_only=True)
+class StrikeOptions:
+    """The options of :func:`select_strike` and :func:`evaluate_strike` besides the ball and
+    the strategy; ``StrikeOptions()`` is the defaults. Every value is checked (and numbers
+    and arrays made plain floats and tuples) when the options are built.
 
-
-def select_strike(
-    position: Any,
-    velocity: Any,
-    spin: Any,
-    strategy: Strategy = "fuzzy",
-    *,
-    t_now: float = 0.0,
-    z_m: float = DEFAULT_STRIKE_HEIGHT_M,
-    y_m: float = 0.2,
-    land_point: Any = (0.0, 0.9),
-    land_speed_xy: float = 5.0,
-    restitution: float = MPI_RACKET_RESTITUTION,
-    stage2_points: int = 5,
-    reading: Literal["mirror", "paper"] = "mirror",
-    penalty: Literal["exp-1", "printed"] = "exp-1",
-    outgoing: Literal["exact", "paper"] = "exact",
-    reach: Literal["planner", "bound"] = "planner",
-    bounce: Literal["auto", "ahead", "behind"] = "auto",
-    candidate_first_m: float = 0.07,
-    candidate_spacing_m: float = 0.07,
-    candidate_count: int = 12,
-    pose: Any = None,
-    limits: Any = None,
-) -> StrikeSelection:
-    """The strike point of a strategy on the predicted path of a ball.
-
-    Args:
-        position, velocity, spin: (3,) the predicted ball at ``t_now``, frame T (before or
-            after its bounce on the robot's half).
-        strategy: ``"fuzzy"`` (Su's two-stage decision), ``"fixed-height"`` (first rising
-            crossing of z = ``z_m``) or ``"virtual-plane"`` (crossing of Y_M = ``y_m``).
-        t_now: the state's time, s.
+    Attributes:
+        t_now: the ball state's time, s.
         z_m: fixed-height plane, m (> 0.02). y_m: virtual plane, frame M, m.
         land_point: (2,) landing target (x, y), frame T, on the opponent's half (y > 0).
         land_speed_xy: horizontal landing speed, m/s (> 0).
@@ -538,37 +396,143 @@ def select_strike(
         limits: (5, 4) rows X, Y, Z, S, P; columns min, max, vel_max, acc_max; default Su's
             table 1 (``pingpong.default_limits()``).
 
+    Raises:
+        ValueError: NaN, shapes, non-positive speeds, a target on the wrong side of the net
+            or off the table, unknown names. TypeError: wrong types.
+    """
+
+    t_now: float = 0.0
+    z_m: float = DEFAULT_STRIKE_HEIGHT_M
+    y_m: float = 0.2
+    land_point: npt.ArrayLike = (0.0, 0.9)
+    land_speed_xy: float = 5.0
+    restitution: float = MPI_RACKET_RESTITUTION
+    stage2_points: int = 5
+    reading: Literal["mirror", "paper"] = "mirror"
+    penalty: Literal["exp-1", "printed"] = "exp-1"
+    outgoing: Literal["exact", "paper"] = "exact"
+    reach: Literal["planner", "bound"] = "planner"
+    bounce: Literal["auto", "ahead", "behind"] = "auto"
+    candidate_first_m: float = 0.07
+    candidate_spacing_m: float = 0.07
+    candidate_count: int = 12
+    pose: npt.ArrayLike | None = None
+    limits: npt.ArrayLike | None = None
+
+    def __post_init__(self) -> None:
+        lp = as_float_array(self.land_point, "land_point", (2,))
+        x_l, y_l = float(lp[0]), float(lp[1])
+        if y_l <= 0.0:
+            raise ValueError(
+                f"land_point must be on the opponent's half (y > 0 in frame T), got y = {y_l}"
+            )
+        if abs(x_l) > _HALF_WIDTH_M or y_l > _HALF_LENGTH_M:
+            raise ValueError(f"land_point ({x_l}, {y_l}) must be on the table")
+        e = as_float(self.restitution, "restitution", positive=True)
+        if e > 1.0:
+            raise ValueError(f"restitution must be in (0, 1], got {e}")
+        z = as_float(self.z_m, "z_m")
+        if z <= 0.02:
+            raise ValueError(f"z_m must be above the ball radius (0.02 m), got {z}")
+        first = as_float(self.candidate_first_m, "candidate_first_m")
+        if first < 0.0:
+            raise ValueError(f"candidate_first_m must be >= 0, got {first}")
+        pose = None if self.pose is None else tuple(float(x) for x in as_float_array(self.pose, "pose", (5,)))
+        limits = None
+        if self.limits is not None:
+            limits = tuple(tuple(float(x) for x in row) for row in as_float_array(self.limits, "limits", (5, 4)))
+        plain: dict[str, object] = {
+            "t_now": as_float(self.t_now, "t_now"),
+            "z_m": z,
+            "y_m": as_float(self.y_m, "y_m"),
+            "land_point": (x_l, y_l),
+            "land_speed_xy": as_float(self.land_speed_xy, "land_speed_xy", positive=True),
+            "restitution": e,
+            "stage2_points": _count("stage2_points", self.stage2_points, 1, 16),
+            "reading": _choice("reading", ("mirror", "paper"), self.reading),
+            "penalty": _choice("penalty", ("exp-1", "printed"), self.penalty),
+            "outgoing": _choice("outgoing", ("exact", "paper"), self.outgoing),
+            "reach": _choice("reach", ("planner", "bound"), self.reach),
+            "bounce": _choice("bounce", ("auto", "ahead", "behind"), self.bounce),
+            "candidate_first_m": first,
+            "candidate_spacing_m": as_float(self.candidate_spacing_m, "candidate_spacing_m", positive=True),
+            "candidate_count": _count("candidate_count", self.candidate_count, 1, 16),
+            "pose": pose,
+            "limits": limits,
+        }
+        for name, value in plain.items():
+            object.__setattr__(self, name, value)
+
+    def _core_options(self, strategy: str) -> SelectOptionsDict:
+        return {
+            "strategy": strategy,
+            "t_now": self.t_now,
+            "z_m": self.z_m,
+            "y_m": self.y_m,
+            "land_point": [float(x) for x in as_float_array(self.land_point, "land_point", (2,))],
+            "land_speed_xy": self.land_speed_xy,
+            "restitution": self.restitution,
+            "stage2_points": self.stage2_points,
+            "reading": self.reading,
+            "penalty": self.penalty,
+            "outgoing": self.outgoing,
+            "reach": self.reach,
+            "bounce": self.bounce,
+            "candidate_first_m": self.candidate_first_m,
+            "candidate_spacing_m": self.candidate_spacing_m,
+            "candidate_count": self.candidate_count,
+            "pose": None if self.pose is None else [float(x) for x in as_float_array(self.pose, "pose", (5,))],
+        }
+
+
+def evaluate_strike(
+    position: Any,
+    velocity: Any,
+    spin: Any,
+    strategy: Strategy = "fuzzy",
+    options: StrikeOptions | None = None,
+) -> StrikeEvaluation:
+    """:func:`select_strike`, keeping the tables when no point is feasible (``strike`` is
+    None and ``reason`` says why). Raises only for bad input and for balls that do not
+    bounce on the robot's half (:class:`InfeasibleError`)."""
+    p = vec3(position, "position")
+    v = vec3(velocity, "velocity")
+    w = vec3(spin, "spin")
+    _choice("strategy", ("fuzzy", "fixed-height", "virtual-plane"), strategy)
+    if options is None:
+        options = StrikeOptions()
+    elif not isinstance(options, StrikeOptions):
+        raise TypeError(f"options must be StrikeOptions or None, not {type(options).__name__}")
+    lim = None if options.limits is None else np.asarray(options.limits, dtype=np.float64)
+    return _evaluation(_core.select_strike(p, v, w, options._core_options(strategy), lim))
+
+
+def select_strike(
+    position: Any,
+    velocity: Any,
+    spin: Any,
+    strategy: Strategy = "fuzzy",
+    options: StrikeOptions | None = None,
+) -> StrikeSelection:
+    """The strike point of a strategy on the predicted path of a ball.
+
+    Args:
+        position, velocity, spin: (3,) the predicted ball at ``options.t_now``, frame T
+            (before or after its bounce on the robot's half).
+        strategy: ``"fuzzy"`` (Su's two-stage decision), ``"fixed-height"`` (first rising
+            crossing of z = ``options.z_m``) or ``"virtual-plane"`` (crossing of Y_M =
+            ``options.y_m``).
+        options: :class:`StrikeOptions` (target, candidates, readings, the robot's pose and
+            limits); default ``StrikeOptions()``.
+
     Returns:
         :class:`StrikeSelection` (the strike and the tables).
 
     Raises:
-        ValueError: bad input (NaN, shapes, non-positive speeds, a target on the wrong side
-            of the net, unknown names). TypeError: wrong types.
+        ValueError: bad input (NaN, shapes, unknown names). TypeError: wrong types.
         InfeasibleError: no robot-half bounce, or no point passes the checks (``reason``).
     """
-    e = evaluate_strike(
-        position,
-        velocity,
-        spin,
-        strategy,
-        t_now=t_now,
-        z_m=z_m,
-        y_m=y_m,
-        land_point=land_point,
-        land_speed_xy=land_speed_xy,
-        restitution=restitution,
-        stage2_points=stage2_points,
-        reading=reading,
-        penalty=penalty,
-        outgoing=outgoing,
-        reach=reach,
-        bounce=bounce,
-        candidate_first_m=candidate_first_m,
-        candidate_spacing_m=candidate_spacing_m,
-        candidate_count=candidate_count,
-        pose=pose,
-        limits=limits,
-    )
+    e = evaluate_strike(position, velocity, spin, strategy, options)
     if e.strike is None:
         reason = e.reason or "no feasible strike point"
         err = InfeasibleError(reason)

@@ -25,6 +25,7 @@ from typing import Any, Literal
 import numpy as np
 
 from pingpong import _core
+from pingpong._core_types import TrackDict
 from pingpong._validate import FloatArray, as_float, as_float_array
 
 TurnMode = Literal["never", "always", "auto"]
@@ -137,7 +138,7 @@ def _a(x: Any) -> FloatArray:
     return np.asarray(x, dtype=np.float64)
 
 
-def _track(d: dict[str, Any]) -> Track:
+def _track(d: TrackDict) -> Track:
     return Track(d["id"], d["t_s"], d["pos_m"], d["spin_rad_s"])
 
 
@@ -263,13 +264,34 @@ def flights(
                     for b in f["bounces"]
                 ],
                 turned=f["turned"],
-                stats=Stats(**{**s, "noise_m": _a(s["noise_m"])}),
+                stats=Stats(
+                    frames=s["frames"],
+                    duration_s=s["duration_s"],
+                    rate_hz=s["rate_hz"],
+                    gaps=s["gaps"],
+                    missing_frames=s["missing_frames"],
+                    max_gap_s=s["max_gap_s"],
+                    noise_m=_a(s["noise_m"]),
+                    noise_windows=s["noise_windows"],
+                    bounces=s["bounces"],
+                ),
             )
         )
     tf = d["table_fit"]
     table = None
     if tf is not None:
-        table = TableFit(**{**tf, "rotation": _a(tf["rotation"]), "offset_m": _a(tf["offset_m"])})
+        table = TableFit(
+            height_m=tf["height_m"],
+            slope_x=tf["slope_x"],
+            slope_y=tf["slope_y"],
+            tilt_deg=tf["tilt_deg"],
+            tilt_fitted=tf["tilt_fitted"],
+            bounces_used=tf["bounces_used"],
+            bounces_dropped=tf["bounces_dropped"],
+            rms_residual_m=tf["rms_residual_m"],
+            rotation=_a(tf["rotation"]),
+            offset_m=_a(tf["offset_m"]),
+        )
     return FlightSet(fl, table, d["contacts"], d["gap_splits"], d["dropped_short"], d["dropped_frames"])
 
 

@@ -216,6 +216,17 @@ def _ctor_then(cls: Callable[..., Any]) -> Callable[..., Any]:
     return lambda **kw: cls(**kw)
 
 
+def _with_options(f: Callable[..., Any]) -> Callable[..., Any]:
+    """A strike function called with the ball's keys as arguments, the others as its
+    ``StrikeOptions``."""
+
+    def call(**kw: Any) -> Any:
+        ball = {k: kw.pop(k) for k in ("position", "velocity", "spin", "strategy") if k in kw}
+        return f(**ball, options=pingpong.StrikeOptions(**kw))
+
+    return call
+
+
 V3 = Arr((3,))
 CASES: list[Case] = [
     Case(
@@ -296,7 +307,7 @@ CASES: list[Case] = [
     ),
     Case(
         "select_strike",
-        pingpong.select_strike,
+        _with_options(pingpong.select_strike),
         dict(position=[0.1, 1.3, 0.3], velocity=[-0.2, -4.0, 2.0], spin=[-30.0, 4.0, 8.0], strategy="fixed-height", t_now=0.0, z_m=0.22, land_point=[0.0, 0.9], land_speed_xy=5.0, stage2_points=5, candidate_count=12),
         dict(
             position=V3,
@@ -313,7 +324,7 @@ CASES: list[Case] = [
     ),
     Case(
         "evaluate_strike",
-        pingpong.evaluate_strike,
+        _with_options(pingpong.evaluate_strike),
         dict(position=[0.1, 1.3, 0.3], velocity=[-0.2, -4.0, 2.0], spin=[-30.0, 4.0, 8.0], strategy="fuzzy", restitution=0.78, reading="mirror", penalty="exp-1", outgoing="exact", reach="bound", bounce="auto", candidate_first_m=0.07, candidate_spacing_m=0.07, pose=[0.0, 0.3, 0.3, 0.0, 0.0], limits=pingpong.default_limits(), y_m=0.2),
         dict(
             restitution=Num((0.0, 1.5)),

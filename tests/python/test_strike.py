@@ -3,6 +3,7 @@ and bad input."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -11,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import pingpong
-from pingpong.strike import STAGE1_CRITERIA, InfeasibleError
+from pingpong.strike import STAGE1_CRITERIA, InfeasibleError, StrikeOptions
 
 #: A rally-like ball just after the opponent's hit (frame T): bounces at Y_M 0.77 and rises
 #: through the travel box (the Rust unit tests use the same ball).
@@ -289,7 +290,7 @@ def test_fixed_height_is_the_first_rising_crossing() -> None:
 
 
 def test_virtual_plane_crossing() -> None:
-    s = pingpong.select_strike(*RALLY, "virtual-plane", y_m=0.45)
+    s = pingpong.select_strike(*RALLY, "virtual-plane", StrikeOptions(y_m=0.45))
     assert math.isclose(s.strike.position_robot[1], 0.45, abs_tol=1e-9)
     assert math.isclose(s.strike.t_s, 0.675230931655677, rel_tol=1e-8)
 
@@ -326,20 +327,21 @@ def test_fuzzy_stage1_agrees_with_fuzzy_decide() -> None:
 
 
 def test_the_stage2_reading_and_the_penalty_are_selectable() -> None:
-    m = pingpong.select_strike(*RALLY, land_point=(-0.6, 1.1), land_speed_xy=4.0)
-    p = pingpong.select_strike(*RALLY, land_point=(-0.6, 1.1), land_speed_xy=4.0, reading="paper")
+    side = StrikeOptions(land_point=(-0.6, 1.1), land_speed_xy=4.0)
+    m = pingpong.select_strike(*RALLY, options=side)
+    p = pingpong.select_strike(*RALLY, options=dataclasses.replace(side, reading="paper"))
     assert m.tables.stage1_best == p.tables.stage1_best
     # Same points, different F2/F3 (F1 does not depend on the reading).
     np.testing.assert_allclose(m.tables.stage2_criteria[0], p.tables.stage2_criteria[0])
     assert not np.allclose(m.tables.stage2_criteria[1:], p.tables.stage2_criteria[1:])
-    printed = pingpong.select_strike(*RALLY, penalty="printed")
+    printed = pingpong.select_strike(*RALLY, options=StrikeOptions(penalty="printed"))
     outside = printed.tables.criteria > 0.0
     assert np.all(printed.tables.criteria[outside] >= 1.0)
 
 
 def test_post_bounce_state_and_the_paper_method() -> None:
-    a = pingpong.select_strike(*RALLY, reach="bound")
-    paper = pingpong.select_strike(*RALLY, outgoing="paper")
+    a = pingpong.select_strike(*RALLY, options=StrikeOptions(reach="bound"))
+    paper = pingpong.select_strike(*RALLY, options=StrikeOptions(outgoing="paper"))
     assert paper.strike.outgoing_method == "paper"
     # From a state after the bounce (the 3rd candidate), the bounce is found behind it.
     t = a.tables
@@ -349,8 +351,7 @@ def test_post_bounce_state_and_the_paper_method() -> None:
         t.candidate_velocities[c],
         [0.0, 0.0, 0.0],
         "fixed-height",
-        t_now=float(t.candidate_t_s[c]),
-        bounce="behind",
+        StrikeOptions(t_now=float(t.candidate_t_s[c]), bounce="behind"),
     )
     # (Without the spin the path differs a little; the bounce is the same within 1 ms.)
     assert math.isclose(b.tables.bounce_t_s, t.bounce_t_s, abs_tol=1e-3)
@@ -365,20 +366,29 @@ def test_infeasible_requests() -> None:
         pingpong.select_strike([0.0, 1.0, 0.08], [0.0, -5.0, 0.0], [0.0, 0.0, 0.0])
     assert e.value.reason == "the ball hits the net before bouncing on the robot's half"
     with pytest.raises(InfeasibleError) as e:
-        pingpong.select_strike(*RALLY, "fixed-height", z_m=0.45)
+        pingpong.select_strike(*RALLY, "fixed-height", StrikeOptions(z_m=0.45))
     assert e.value.reason == "the ball does not rise to the strike height"
-    ev = pingpong.evaluate_strike(*RALLY, "fixed-height", z_m=0.45)
+    ev = pingpong.evaluate_strike(*RALLY, "fixed-height", StrikeOptions(z_m=0.45))
     assert ev.strike is None and ev.reason == "infeasible: the ball does not rise to the strike height"
     assert ev.tables.candidate_t_s.shape[0] == 12
     # A robot far away with its Y axis crawling: nothing reachable in time.
     limits = np.array(pingpong.default_limits())
     limits[1, 2] = 0.05
-    ev = pingpong.evaluate_strike(*RALLY, pose=[0.0, 1.5, 0.3, 0.0, 0.0], limits=limits)
+    ev = pingpong.evaluate_strike(*RALLY, options=StrikeOptions(pose=[0.0, 1.5, 0.3, 0.0, 0.0], limits=limits))
     assert ev.strike is None and ev.reason is not None
     assert not ev.tables.feasible.any()
 
 
 _GOOD: dict[str, object] = dict(position=RALLY[0], velocity=RALLY[1], spin=RALLY[2])
+_BALL = ("position", "velocity", "spin", "strategy")
+
+
+def _select(kw: dict[str, object]) -> pingpong.StrikeSelection:
+    """``select_strike`` with the ball's keys of ``kw`` as arguments and the others as the
+    :class:`StrikeOptions` (a bad value raises in either)."""
+    ball = {k: v for k, v in kw.items() if k in _BALL}
+    options = {k: v for k, v in kw.items() if k not in _BALL}
+    return pingpong.select_strike(**ball, options=StrikeOptions(**options))  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize(
@@ -420,7 +430,7 @@ def test_select_strike_bad_values(bad: dict[str, object]) -> None:
     kw = dict(_GOOD)
     kw.update(bad)
     with pytest.raises(ValueError) as e:
-        pingpong.select_strike(**kw)  # type: ignore[arg-type]
+        _select(kw)
     assert not isinstance(e.value, InfeasibleError)
 
 
@@ -438,7 +448,27 @@ def test_select_strike_rejects_non_finite(key: str, bad: float) -> None:
     else:
         kw[key] = bad
     with pytest.raises(ValueError):
-        pingpong.select_strike(**kw)  # type: ignore[arg-type]
+        _select(kw)
+
+
+def test_strike_options_are_checked_once_and_plain() -> None:
+    # numpy values are accepted and stored as plain floats, ints and tuples.
+    n = np.int64(3)
+    o = StrikeOptions(land_point=np.array([0.1, 1.0]), stage2_points=n, pose=np.array([0.0, 0.3, 0.3, 0.0, 0.0]))  # type: ignore[arg-type]
+    assert o.land_point == (0.1, 1.0) and type(o.stage2_points) is int
+    assert o.pose == (0.0, 0.3, 0.3, 0.0, 0.0)
+    assert o == StrikeOptions(land_point=[0.1, 1.0], stage2_points=3, pose=[0.0, 0.3, 0.3, 0.0, 0.0])
+    lim = StrikeOptions(limits=pingpong.default_limits()).limits
+    assert isinstance(lim, tuple) and np.array_equal(np.asarray(lim), np.asarray(pingpong.default_limits()))
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        o.z_m = 0.3  # type: ignore[misc]
+    with pytest.raises(TypeError):
+        pingpong.select_strike(*RALLY, options={"z_m": 0.3})  # type: ignore[arg-type]
+    # The same options give the same strike as the defaults spelt out.
+    a = pingpong.select_strike(*RALLY, "fixed-height")
+    b = pingpong.select_strike(*RALLY, "fixed-height", StrikeOptions(z_m=0.22, land_point=(0.0, 0.9), limits=pingpong.default_limits()))
+    assert a.strike.t_s == b.strike.t_s
+    np.testing.assert_array_equal(a.strike.position, b.strike.position)
 
 
 @pytest.mark.parametrize(
@@ -456,7 +486,7 @@ def test_select_strike_bad_types(bad: dict[str, object]) -> None:
     kw = dict(_GOOD)
     kw.update(bad)
     with pytest.raises(TypeError):
-        pingpong.select_strike(**kw)  # type: ignore[arg-type]
+        _select(kw)
 
 
 @given(
