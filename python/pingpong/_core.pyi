@@ -8,6 +8,7 @@ import numpy.typing as npt
 
 from pingpong._core_types import (
     BounceDict,
+    BounceMapDict,
     Commands,
     CrossingDict,
     EstimateDict,
@@ -76,7 +77,7 @@ class Predictor:
         model: Literal["default", "real-flights-125hz"] = "default",
         learn_bounce: bool = False,
     ) -> Self: ...
-    def bounce_map(self) -> dict[str, Any]: ...
+    def bounce_map(self) -> BounceMapDict: ...
     def reset_bounce_map(self) -> None: ...
     def update(
         self, t_s: float, position: tuple[float, float, float]

@@ -71,6 +71,16 @@ class CrossingDict(StateDict):
     bounces: int
 
 
+class BounceMapDict(TypedDict):
+    """``Predictor.bounce_map``: the table-bounce map in use (``learned_from``: bounces it was
+    learned from, 0 for the model's own)."""
+
+    restitution: float
+    friction: float
+    alpha_max: float
+    learned_from: int
+
+
 # ------------------------------------------------------------------------ plan.rs
 
 Mode = Literal["abandon", "straight", "curved"]
