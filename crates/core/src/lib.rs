@@ -32,3 +32,5 @@ pub mod predict;
 pub mod pulse;
 pub mod robot;
 pub mod strike;
+#[cfg(any(test, feature = "testing"))]
+pub mod testing;

@@ -425,6 +425,7 @@ mod tests {
     use crate::config::{BallConfig, PaddleConfig};
     use crate::paddle::Contact;
     use crate::truth_ball::{TruthBall, TruthPhysics};
+    use pingpong_core::testing::at_net_gap;
 
     fn view<'a>(
         t_end_s: f64,
@@ -558,7 +559,8 @@ mod tests {
             (r + 0.001, Verdict::Legal),
             (r - 0.001, Verdict::Miss(MissReason::Net)),
         ] {
-            let s = mirror(&crate::truth_ball::skim::at_gap(mirror(&hit), &phys, gap));
+            let placed = at_net_gap(mirror(&hit), &phys.ball, &phys.table, gap).expect("a bracket");
+            let s = mirror(&placed);
             let p = s.pos;
             let rec = judge_from([p.x, p.y, p.z], [s.vel.x, s.vel.y, s.vel.z], [0.0; 3], true);
             assert_eq!(rec.verdict, verdict, "gap {gap}: {rec:?}");

@@ -551,50 +551,10 @@ impl TruthBall {
     }
 }
 
-/// Test helpers: balls that pass the net at a set gap.
-#[cfg(test)]
-pub(crate) mod skim {
-    use super::*;
-
-    /// The smallest distance from the centre to the net box along the free flight from `s`
-    /// (10 µs RK4 steps, no obstacles), m.
-    pub(crate) fn closest_to_net(s: &BallState<f64>, phys: &TruthPhysics) -> f64 {
-        let mut x = *s;
-        let mut best = f64::INFINITY;
-        while x.pos.y > -0.3 {
-            best = best.min(phys.table.net_distance_sq(&x.pos).sqrt());
-            x = rk4_step(&x, 1e-5, &phys.ball);
-        }
-        best
-    }
-
-    /// `s` moved up or down so that its free flight passes at `gap` from the net box
-    /// (bisection on the start height, −0.1 to +0.3 m).
-    pub(crate) fn at_gap(mut s: BallState<f64>, phys: &TruthPhysics, gap: f64) -> BallState<f64> {
-        let (mut lo, mut hi) = (s.pos.z - 0.1, s.pos.z + 0.3);
-        let mut f = |z: f64| {
-            s.pos.z = z;
-            closest_to_net(&s, phys) - gap
-        };
-        assert!(f(lo) < 0.0 && f(hi) > 0.0, "no bracket");
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if f(mid) < 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        s.pos.z = 0.5 * (lo + hi);
-        assert!((closest_to_net(&s, phys) - gap).abs() < 1e-8);
-        s
-    }
-}
-
 #[cfg(test)]
 mod tests {
-    use super::skim::at_gap;
     use super::*;
+    use pingpong_core::testing::{NET_SKIMMERS, at_net_gap};
 
     fn ball_at(p: [f64; 3], v: [f64; 3]) -> TruthBall {
         let c = BallConfig::default();
@@ -644,21 +604,11 @@ mod tests {
         let c = BallConfig::default();
         let phys = TruthPhysics::nominal(&c, &PaddleConfig::default());
         let r = phys.ball.radius_m;
-        let st = |p: [f64; 3], v: [f64; 3]| BallState::new(p.into(), v.into(), Vec3::zeros());
-        // Where the box grown by r and the rounded shape differ: over the far top edge
-        // (dropping at 45°), over the near top edge (rising), over the top corner beside
-        // the end of the net (14 mm out along x).
-        let cases = [
-            (st([0.2, 0.6, 0.45], [0.0, -5.0, -1.8]), "far top edge"),
-            (st([-0.3, 0.3, 0.04], [0.0, -5.0, 2.5]), "near top edge"),
-            (
-                st([0.915 + 0.014, 0.6, 0.1], [0.0, -6.0, 0.98]),
-                "top corner",
-            ),
-        ];
-        for (s, name) in cases {
+        // Where the box grown by r and the rounded shape differ (the core's net skimmers).
+        for k in NET_SKIMMERS {
+            let name = k.name;
             for (gap, hits) in [(r + 0.001, false), (r - 0.001, true)] {
-                let start = at_gap(s, &phys, gap);
+                let start = at_net_gap(k.state(), &phys.ball, &phys.table, gap).expect(name);
                 let mut b = TruthBall::new(start, 0.0, &phys, &c);
                 let ev = run(&mut b, 400);
                 let net = ev.iter().find(|e| e.kind == BallEventKind::Net);

@@ -388,6 +388,7 @@ fn hermite_pos<T: Real>(a: &BallState<T>, b: &BallState<T>, h: T, tau: T) -> Vec
 mod tests {
     use super::*;
     use crate::math::to_f64;
+    use crate::testing::{NET_SKIMMERS, at_net_gap};
 
     fn start<T: Real>(p: [f64; 3], v: [f64; 3], w: [f64; 3]) -> BallState<T> {
         let f = |a: [f64; 3]| Vec3::new(lit::<T>(a[0]), lit(a[1]), lit(a[2]));
@@ -443,43 +444,6 @@ mod tests {
         assert_ne!(last, Some(Event::Net));
     }
 
-    /// The smallest distance from the centre to the net box along the free flight from `s`
-    /// (no obstacles; 10 µs RK4 steps in f64), m.
-    fn closest_to_net(s: &BallState<f64>, model: &BallModel<f64>) -> f64 {
-        let mut x = *s;
-        let mut best = f64::INFINITY;
-        for _ in 0..60_000 {
-            best = best.min(model.table.net_distance_sq(&x.pos).sqrt());
-            if x.pos.y < -0.3 {
-                break;
-            }
-            x = rk4_step(&x, 1e-5, &model.ball);
-        }
-        best
-    }
-
-    /// `s` moved up or down so that its free flight passes at `gap` from the net box
-    /// (bisection on the start height, −0.1 to +0.3 m).
-    fn at_gap(mut s: BallState<f64>, model: &BallModel<f64>, gap: f64) -> BallState<f64> {
-        let (mut lo, mut hi) = (s.pos.z - 0.1, s.pos.z + 0.3);
-        let mut f = |z: f64| {
-            s.pos.z = z;
-            closest_to_net(&s, model) - gap
-        };
-        assert!(f(lo) < 0.0 && f(hi) > 0.0, "no bracket");
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if f(mid) < 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        s.pos.z = 0.5 * (lo + hi);
-        assert!((closest_to_net(&s, model) - gap).abs() < 1e-8);
-        s
-    }
-
     fn ends_at_net<T: Real>(s: &BallState<f64>) -> bool {
         let c = |v: &Vec3<f64>| Vec3::new(lit::<T>(v.x), lit(v.y), lit(v.z));
         let st = BallState::new(c(&s.pos), c(&s.vel), c(&s.spin));
@@ -488,42 +452,16 @@ mod tests {
         r.last().and_then(|x| x.event) == Some(Event::Net)
     }
 
-    /// Net skimmers, 1 mm over and 1 mm under (ball surface to the net), in the regions where
-    /// the box grown by r and the true rounded shape differ: `(start, where)` with the
-    /// point of the path that lies inside the grown box (`where`: the y at which the centre
-    /// is within r of both planes of the skimmed edge).
-    fn skimmers() -> [(BallState<f64>, f64, &'static str); 3] {
-        let s = |p: [f64; 3], v: [f64; 3]| BallState::new(p.into(), v.into(), Vec3::zeros());
-        [
-            // Dropping over the far top edge (y = −5 mm): steep descent, 45° at the net.
-            (
-                s([0.2, 0.6, 0.45], [0.0, -5.0, -1.8]),
-                -0.015,
-                "far top edge",
-            ),
-            // Rising over the near top edge (y = +5 mm), e.g. a low return's way up.
-            (
-                s([-0.3, 0.3, 0.04], [0.0, -5.0, 2.5]),
-                0.015,
-                "near top edge",
-            ),
-            // Beside the end of the net, over its top corner (14 mm out along x).
-            (
-                s([0.915 + 0.014, 0.6, 0.1], [0.0, -6.0, 0.98]),
-                0.0,
-                "top corner",
-            ),
-        ]
-    }
-
     #[test]
     fn net_skimmers_clear_by_1_mm_and_hit_at_1_mm_under() {
         let model = BallModel::<f64>::default();
         let r = model.ball.radius_m;
         let tb = model.table;
-        for (s, y_in, name) in skimmers() {
+        // Net skimmers (`crate::testing`), 1 mm over and 1 mm under (ball surface to the net).
+        for k in NET_SKIMMERS {
+            let (y_in, name) = (k.y_in_box, k.name);
             for (gap, hits) in [(r + 0.001, false), (r - 0.001, true)] {
-                let start = at_gap(s, &model, gap);
+                let start = at_net_gap(k.state(), &model.ball, &tb, gap).expect(name);
                 // The box grown by r holds part of the path (the old test stopped it).
                 let mut x = start;
                 while x.pos.y > y_in {
