@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from pingpong import _files
 from pingpong import config as _config
 from pingpong import demo
 
@@ -113,6 +114,12 @@ def _lead_ms(text: str) -> float:
     return v
 
 
+def _output_path(text: str) -> Path:
+    if text == "":
+        raise argparse.ArgumentTypeError("an empty output path")
+    return Path(text)
+
+
 def _existing_file(text: str) -> Path:
     p = Path(text)
     if not p.is_file():
@@ -139,7 +146,7 @@ def _parser() -> argparse.ArgumentParser:
     d.add_argument("--states", type=_existing_file, default=None, help="DeepMind state JSON (default: data/deepmind/rallies-1000.json)")
     d.add_argument("--limit", type=_positive_int, default=None, help="number of states (default: [demo] limit, 300)")
     d.add_argument("--seed", type=_seed, default=None, help="seed of the trials and of the prediction noise (default: [sim] seed, 0)")
-    d.add_argument("--out", type=Path, default=Path("out"), help="folder for the PNGs (default out)")
+    d.add_argument("--out", type=_output_path, default=Path("out"), help="folder for the PNGs (default out)")
     d.add_argument("--config", type=_existing_file, default=None, help="TOML configuration (docs/config.md)")
     d.add_argument("--no-progress", action="store_true", help=_NO_PROGRESS_HELP)
 
@@ -149,7 +156,7 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument("--strategy", choices=("fuzzy", "fixed-height", "virtual-plane"), default=None, help="strike strategy (default: [strategy] name, fuzzy)")
     t.add_argument("--seed", type=_seed, default=None, help="the run's seed (default: [sim] seed, 0)")
     t.add_argument("--noise-mm", type=_noise, default=None, help="camera noise sigma per axis, mm, in [0, 500] (default: [vision] noise_mm, 2)")
-    t.add_argument("--json", type=Path, default=None, metavar="OUT", help="write the summary and per-trial arrays to OUT")
+    t.add_argument("--json", type=_output_path, default=None, metavar="OUT", help="write the summary and per-trial arrays to OUT")
     t.add_argument("--config", type=_existing_file, default=None, help="TOML configuration (docs/config.md)")
     t.add_argument("--no-progress", action="store_true", help=_NO_PROGRESS_HELP)
 
@@ -160,11 +167,11 @@ def _parser() -> argparse.ArgumentParser:
         "--velocity", type=_finite, nargs=3, default=[0.0, 1.0, 0.0], metavar=("VX", "VY", "VZ"),
         help="paddle velocity at the hit, m/s, frame M (default 0 1 0)",
     )
-    p.add_argument("--out", type=Path, default=None, metavar="PNG", help="plot the X/Y/Z positions and speeds into PNG")
+    p.add_argument("--out", type=_output_path, default=None, metavar="PNG", help="plot the X/Y/Z positions and speeds into PNG")
 
     q = sub.add_parser("plot", help="return-rate and landing figures from saved `trials --json` files")
     q.add_argument("--json", type=_existing_file, nargs="+", required=True, metavar="FILE", help="one or more trials JSON files")
-    q.add_argument("--out", type=Path, default=Path("out"), metavar="DIR", help="folder for the PNGs (default out)")
+    q.add_argument("--out", type=_output_path, default=Path("out"), metavar="DIR", help="folder for the PNGs (default out)")
 
     e = sub.add_parser(
         "eval-prediction",
@@ -182,9 +189,33 @@ def _parser() -> argparse.ArgumentParser:
     e.add_argument("--session", action="store_true", help="one predictor for the flights in order, reset between them, keeping what it learned (default: a fresh one per flight)")
     e.add_argument("--model", choices=("default", "real-flights-125hz"), default="default", help="the predictor's ball model (default: default, matched to MuJoCo)")
     e.add_argument("--learn-bounce", action="store_true", help="learn the table's bounce online (with --session: across flights; default off)")
-    e.add_argument("--json", type=Path, default=None, metavar="OUT", help="write the summary to OUT and per-flight records to OUT.flights.jsonl")
-    e.add_argument("--plot", type=Path, default=None, metavar="PNG", help="error against horizon and the per-flight scatter")
+    e.add_argument("--json", type=_output_path, default=None, metavar="OUT", help="write the summary to OUT and per-flight records to OUT.flights.jsonl")
+    e.add_argument("--plot", type=_output_path, default=None, metavar="PNG", help="error against horizon and the per-flight scatter")
     return parser
+
+
+def _outputs(
+    parser: argparse.ArgumentParser,
+    inputs: list[Path | None],
+    outputs: list[Path | None],
+    figures: tuple[Path | None, ...] | list[Path | None] = (),
+) -> None:
+    """Checks a command's outputs before any work (``pingpong._files``); a usage error if one breaks a rule."""
+    try:
+        _files.check_outputs(inputs, [p for p in outputs if p is not None])
+        for f in figures:
+            if f is not None:
+                _files.check_figure_path(f)
+    except _files.FileRuleError as e:
+        parser.error(str(e))
+
+
+def _write(parser: argparse.ArgumentParser, path: Path, text: str) -> None:
+    """Writes an output atomically; a failure ends the run with one line and status 1."""
+    try:
+        _files.write_text(path, text)
+    except OSError as e:
+        parser.exit(1, f"{parser.prog}: error: cannot write {path}: {e.strerror or e}\n")
 
 
 def _load_config(parser: argparse.ArgumentParser, path: Path | None) -> _config.Config:
@@ -243,6 +274,7 @@ def _trials(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     from pingpong import _progress
     from pingpong.sim import StrategyName, run_trials
 
+    _outputs(parser, [args.config, args.states], [args.json])
     cfg = _load_config(parser, args.config)
     path, states = _states(parser, args.states)
     if args.limit is not None:
@@ -276,8 +308,7 @@ def _trials(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
                 "strike_error_m": r.strike_error_m, "verdict": r.verdict, "miss_reason": r.miss_reason, "error": r.error,
             },
         }  # fmt: skip
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(_jsonable(record), indent=1, allow_nan=False) + "\n", encoding="utf-8")
+        _write(parser, args.json, json.dumps(_jsonable(record), indent=1, allow_nan=False) + "\n")
         print(f"wrote {args.json}")
     return 0
 
@@ -285,6 +316,8 @@ def _trials(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
 def _plan(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     from pingpong.plan import DEFAULT_HOME, AXIS_NAMES, InfeasibleError, plan_strike
 
+    if args.out is not None:
+        _outputs(parser, [], [args.out], figures=[args.out])
     home = np.array(DEFAULT_HOME, dtype=np.float64)
     current = np.column_stack([home, np.zeros(5), np.zeros(5)])
     pose = [*args.strike, 0.0, 0.0]
@@ -304,8 +337,10 @@ def _plan(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     if args.out is not None:
         from pingpong.plot import strike_plan_figure
 
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        print(f"wrote {strike_plan_figure(traj, args.out)}")
+        try:
+            print(f"wrote {strike_plan_figure(traj, args.out)}")
+        except OSError as e:
+            parser.exit(1, f"pingpong plan: error: cannot write {args.out}: {e.strerror or e}\n")
     return 0
 
 
@@ -355,6 +390,8 @@ def _eval_prediction(parser: argparse.ArgumentParser, args: argparse.Namespace) 
     from pingpong import eval_prediction as ev
     from pingpong import tracks
 
+    per = None if args.json is None else args.json.with_suffix(".flights.jsonl")
+    _outputs(parser, [args.tracks, args.paper_errors], [args.json, per, args.plot], figures=[args.plot])
     try:
         recorded = tracks.load(args.tracks)
         fs = tracks.flights(recorded, turn=args.turn, fit_table=args.fit_table)
@@ -422,13 +459,15 @@ def _eval_prediction(parser: argparse.ArgumentParser, args: argparse.Namespace) 
         summary["paper_table"] = table
         print(ev.format_paper(table, args.observe_frames, z_note))
     if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(_jsonable(summary), indent=1, allow_nan=False) + "\n", encoding="utf-8")
         per = args.json.with_suffix(".flights.jsonl")
-        per.write_text("".join(json.dumps(_jsonable(r), allow_nan=False) + "\n" for r in records), encoding="utf-8")
+        _write(parser, per, "".join(json.dumps(_jsonable(r), allow_nan=False) + "\n" for r in records))
+        _write(parser, args.json, json.dumps(_jsonable(summary), indent=1, allow_nan=False) + "\n")
         print(f"wrote {args.json} and {per}")
     if args.plot is not None:
-        print(f"wrote {ev.figure(records, summary, opts, args.plot)}")
+        try:
+            print(f"wrote {ev.figure(records, summary, opts, args.plot)}")
+        except OSError as e:
+            parser.exit(1, f"pingpong eval-prediction: error: cannot write {args.plot}: {e.strerror or e}\n")
     return 0
 
 

@@ -40,6 +40,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from pingpong import _files
 from pingpong.predict import Predictor
 from pingpong.tracks import Bounce, Flight, crossing_z
 
@@ -430,6 +431,6 @@ def figure(records: list[dict[str, Any]], s: dict[str, Any], opts: EvalOptions, 
     b.set_title("per flight")
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    _files.save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path

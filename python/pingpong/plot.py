@@ -10,6 +10,8 @@ from typing import Any
 
 import numpy as np
 
+from pingpong import _files
+
 TABLE_HALF_LENGTH_M = 1.37
 NET_HEIGHT_M = 0.1525
 
@@ -81,7 +83,7 @@ def prediction_figures(
     ax.legend(loc="upper right", fontsize=8)
     p = out_dir / "prediction_side_view.png"
     fig.tight_layout()
-    fig.savefig(p, dpi=120)
+    _files.save_figure(fig, p, dpi=120)
     plt.close(fig)
     paths.append(p)
 
@@ -99,7 +101,7 @@ def prediction_figures(
     fig.suptitle("Strike-plane prediction error")
     fig.tight_layout()
     p = out_dir / "prediction_errors.png"
-    fig.savefig(p, dpi=120)
+    _files.save_figure(fig, p, dpi=120)
     plt.close(fig)
     paths.append(p)
     return paths
@@ -174,7 +176,7 @@ def return_rate_figure(rows: list[dict[str, Any]], path: Path) -> Path:
     ax.legend(loc="upper right", fontsize=9)
     ax.grid(axis="y", alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    _files.save_figure(fig, path, dpi=120)
     plt.close(fig)
     return path
 
@@ -248,7 +250,7 @@ def landing_points_figure(
     axes[1][0].set_ylabel("y (m), frame T")
     fig.suptitle("Where the legal returns landed (top view)")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    _files.save_figure(fig, path, dpi=120)
     plt.close(fig)
     return path
 
@@ -294,7 +296,7 @@ def strike_plan_figure(traj: Any, path: Path, n: int = 600) -> Path:
     ax_v.set_xlabel("time from planning (s)")
     ax_p.set_title("Strike plan: X/Y/Z axes (approach, hit, follow-through, return home)")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    _files.save_figure(fig, path, dpi=120)
     plt.close(fig)
     return path
 
@@ -383,7 +385,7 @@ def paddle_path_figure(trace: Any, path: Path) -> Path:
     plt.setp(ax_x.get_xticklabels(), visible=False)
     fig.suptitle(f"Planned against executed paddle motion, one simulated strike (trial {trace.index}, seed {trace.seed})")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    _files.save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path
 
@@ -461,7 +463,7 @@ def strike_candidates_figure(traces: Mapping[str, Any], path: Path) -> Path:
     axes[-1, 0].set_xlabel("y (m), table frame T (robot's end line at y = -1.37 m)")
     fig.suptitle("Candidate and selected striking points on the incoming ball's path (side view)")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    _files.save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import re
 from pathlib import Path
 
@@ -285,3 +286,44 @@ def test_from_dict_is_checked_like_a_file() -> None:
             config.from_dict(bad)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="must be a table"):
         config.from_dict([("sim", {})])  # type: ignore[arg-type]
+
+
+def test_outputs_never_overwrite_inputs_or_land_on_devices(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Issue 15, data loss: refused before any work, one line on stderr, status 2, input unchanged."""
+    states = tmp_path / "states.json"
+    states.write_bytes(STATES.read_bytes())
+    before = states.read_bytes()
+    real = REPO / "data" / "real-flights-125hz" / "trajectories.csv"
+    plan = ["plan", "--strike", "0.1", "0.3", "0.25", "--velocity", "0", "2", "1", "--t-hit", "0.5"]
+    cases = [
+        (["trials", "--states", str(states), "--limit", "2", "--json", str(states)], "would overwrite the input"),
+        (["trials", "--states", str(states), "--limit", "2", "--json", str(tmp_path / "." / "states.json")], "would overwrite the input"),
+        (["trials", "--states", str(states), "--limit", "2", "--json", "/dev/null"], "not a regular file"),
+        (["trials", "--states", str(states), "--limit", "2", "--json", str(tmp_path)], "not a regular file"),
+        (["trials", "--states", str(states), "--limit", "2", "--json", ""], "an empty output path"),
+        (["trials", "--states", str(states), "--limit", "2", "--json", str(tmp_path / "no" / "x.json")], "its directory does not exist"),
+        ([*plan, "--out", str(tmp_path)], "not a regular file"),
+        ([*plan, "--out", str(tmp_path / "fig.jpg")], "a figure must end in"),
+        ([*plan, "--out", "/dev/full"], "not a regular file"),
+        (["eval-prediction", "--tracks", str(real), "--json", str(real)], "would overwrite the input"),
+        (["eval-prediction", "--tracks", str(real), "--json", str(tmp_path / "e.json"), "--plot", str(tmp_path / "e.json")], "two outputs"),
+    ]
+    for argv, needle in cases:
+        code, err = _exit_code(argv, capsys)
+        assert code == 2 and needle in err, (argv, err)
+        lines = err.strip().splitlines()  # argparse's usage, then one error line
+        assert "error:" in lines[-1] and sum("error:" in line for line in lines) == 1, err
+    assert states.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["states.json"]
+
+
+def test_outputs_are_written_whole(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "t.json"
+    assert main(["trials", "--limit", "2", "--states", str(STATES), "--json", str(out)]) == 0
+    capsys.readouterr()
+    assert json.loads(out.read_text())["summary"]["trials"] == 2
+    # No temporary file is left beside it, and the mode is a normal file's.
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["t.json"]
+    umask = os.umask(0)
+    os.umask(umask)
+    assert out.stat().st_mode & 0o777 == 0o666 & ~umask

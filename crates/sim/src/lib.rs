@@ -28,6 +28,7 @@
 
 pub mod config;
 pub mod drive;
+pub mod files;
 pub mod gantry;
 pub mod launcher;
 pub mod opponent;

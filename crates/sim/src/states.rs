@@ -81,7 +81,10 @@ pub fn parse_states(text: &str) -> Result<Vec<RealState>, LoadError> {
 
 /// Reads and parses a state file.
 pub fn load_states(path: impl AsRef<Path>) -> Result<Vec<RealState>, LoadError> {
-    let text = std::fs::read_to_string(path).map_err(LoadError::Io)?;
+    let text = crate::files::read_input(path.as_ref()).map_err(|e| match e {
+        crate::files::FileError::Io(_, e) => LoadError::Io(e),
+        other => LoadError::Io(std::io::Error::other(other.to_string())),
+    })?;
     parse_states(&text)
 }
 

@@ -139,7 +139,7 @@ fn invalid_arguments_are_refused_with_a_message() {
             "--json",
             "/proc/forbidden/out.json",
         ],
-        "cannot write",
+        "its directory does not exist",
     );
     refused(
         &["rally", "--seed", "1", "--max-strokes", "0"],
@@ -421,5 +421,124 @@ fn bad_config_files_are_refused_naming_the_key() {
             "/nonexistent/run.toml",
         ],
         "cannot read it",
+    );
+}
+
+/// Issue 15, data loss: an output that is an input, a device, a directory or nowhere is
+/// refused before any work, and the input is left as it was.
+#[test]
+fn outputs_never_overwrite_inputs_or_land_on_devices() {
+    let input = tmp("own-input.json");
+    std::fs::copy(states(), &input).expect("copy");
+    let before = std::fs::read(&input).expect("read");
+    let i = input.to_str().expect("utf-8");
+    let dot = input
+        .parent()
+        .expect("dir")
+        .join(".")
+        .join("own-input.json");
+    let cfg = tmp("own-config.toml");
+    std::fs::write(&cfg, "").expect("write");
+    let c = cfg.to_str().expect("utf-8");
+    // The records go to X.trials.jsonl: an input of that name is refused too.
+    let rec_input = tmp("rec.trials.jsonl");
+    std::fs::copy(states(), &rec_input).expect("copy");
+    let rec_json = tmp("rec.json");
+    let dir = tmp("");
+    for (args, needle) in [
+        (
+            vec!["trials", "--states", i, "--json", i],
+            "would overwrite the input",
+        ),
+        (
+            vec![
+                "trials",
+                "--states",
+                i,
+                "--json",
+                dot.to_str().expect("utf-8"),
+            ],
+            "would overwrite the input",
+        ),
+        (
+            vec![
+                "--config",
+                c,
+                "trials",
+                "--states",
+                &states(),
+                "--limit",
+                "1",
+                "--json",
+                c,
+            ],
+            "would overwrite the input",
+        ),
+        (
+            vec![
+                "trials",
+                "--states",
+                rec_input.to_str().expect("utf-8"),
+                "--json",
+                rec_json.to_str().expect("utf-8"),
+            ],
+            "would overwrite the input",
+        ),
+        (
+            vec!["--config", c, "rally", "--max-strokes", "1", "--json", c],
+            "would overwrite the input",
+        ),
+        (
+            vec!["trials", "--states", i, "--json", "/dev/null"],
+            "not a regular file",
+        ),
+        (
+            vec![
+                "trials",
+                "--states",
+                i,
+                "--json",
+                dir.to_str().expect("utf-8"),
+            ],
+            "not a regular file",
+        ),
+        (
+            vec!["trials", "--states", i, "--json", "/no/such/dir/out.json"],
+            "its directory does not exist",
+        ),
+        (
+            vec!["trials", "--states", "/dev/zero", "--json", "/tmp/x.json"],
+            "not a regular file",
+        ),
+        (
+            vec!["--config", "/dev/zero", "rally", "--max-strokes", "1"],
+            "not a regular file",
+        ),
+    ] {
+        refused(&args, needle);
+    }
+    assert_eq!(std::fs::read(&input).expect("read"), before);
+    assert_eq!(std::fs::read_to_string(&cfg).expect("read"), "");
+    assert!(!std::path::Path::new("/dev/null.trials.jsonl").exists());
+    assert!(!rec_json.exists());
+}
+
+/// Issue 15: a failed print is an error with a message and exit status 1, not a panic.
+#[test]
+fn a_full_stdout_is_an_error_not_a_panic() {
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .expect("/dev/full");
+    let out = bin()
+        .args(["rally", "--max-strokes", "1"])
+        .stdout(full)
+        .output()
+        .expect("the binary runs");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("cannot write <stdout>") && !err.contains("panicked"),
+        "{err}"
     );
 }

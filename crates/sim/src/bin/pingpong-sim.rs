@@ -24,8 +24,7 @@
 //! OUT with its extension replaced by `.trials.jsonl`. Every argument is validated; an
 //! invalid one exits with a message and a non-zero code.
 
-use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -35,6 +34,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use pingpong_core::strike::Strategy;
 use pingpong_sim::config::VisionModel;
+use pingpong_sim::files::{AtomicFile, FileError, check_outputs, read_input};
 use pingpong_sim::replay::{Replay, load_replays, run_replay_trials};
 use pingpong_sim::run_config::{
     HEIGHT_M_RANGE, JITTER_MS_RANGE, LATENCY_MS_RANGE, NOISE_MM_RANGE, PIXEL_NOISE_PX_RANGE,
@@ -262,6 +262,7 @@ enum CliError {
     States(PathBuf, pingpong_sim::states::LoadError),
     Tracks(PathBuf, pingpong_sim::tracks::TrackError),
     Output(PathBuf, std::io::Error),
+    File(FileError),
     Trial(TrialError),
     Threads(String),
     AllFailed(String),
@@ -274,10 +275,17 @@ impl std::fmt::Display for CliError {
             CliError::States(p, e) => write!(f, "{}: {e}", p.display()),
             CliError::Tracks(p, e) => write!(f, "{}: {e}", p.display()),
             CliError::Output(p, e) => write!(f, "cannot write {}: {e}", p.display()),
+            CliError::File(e) => write!(f, "{e}"),
             CliError::Trial(e) => write!(f, "{e}"),
             CliError::Threads(e) => write!(f, "thread pool: {e}"),
             CliError::AllFailed(e) => write!(f, "every trial failed; the first: {e}"),
         }
+    }
+}
+
+impl From<FileError> for CliError {
+    fn from(e: FileError) -> Self {
+        CliError::File(e)
     }
 }
 
@@ -290,7 +298,7 @@ impl From<TrialError> for CliError {
 /// Why `--config FILE` could not be used.
 #[derive(Debug)]
 enum ConfigFileError {
-    Read(std::io::Error),
+    Read(FileError),
     Invalid(RunConfigError),
 }
 
@@ -309,7 +317,7 @@ fn load_config(path: Option<&Path>) -> Result<RunConfig, CliError> {
         return Ok(RunConfig::default());
     };
     let err = |e| CliError::Config(p.to_path_buf(), e);
-    let text = std::fs::read_to_string(p).map_err(|e| err(ConfigFileError::Read(e)))?;
+    let text = read_input(p).map_err(|e| err(ConfigFileError::Read(e)))?;
     RunConfig::from_toml(&text).map_err(|e| err(ConfigFileError::Invalid(e)))
 }
 
@@ -351,27 +359,30 @@ fn records_path(out: &Path) -> PathBuf {
     out.with_extension("trials.jsonl")
 }
 
-fn create(path: &Path) -> Result<BufWriter<File>, CliError> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| CliError::Output(path.to_path_buf(), e))?;
-    }
-    File::create(path)
-        .map(BufWriter::new)
-        .map_err(|e| CliError::Output(path.to_path_buf(), e))
-}
-
-fn write_json(
-    path: &Path,
-    w: &mut BufWriter<File>,
-    v: &impl serde::Serialize,
-) -> Result<(), CliError> {
-    let io = |e: std::io::Error| CliError::Output(path.to_path_buf(), e);
+fn write_json(w: &mut AtomicFile, v: &impl serde::Serialize) -> Result<(), CliError> {
+    let path = w.path().to_path_buf();
+    let io = |e: std::io::Error| CliError::Output(path.clone(), e);
     serde_json::to_writer_pretty(&mut *w, v).map_err(|e| io(e.into()))?;
-    writeln!(w).map_err(io)?;
-    w.flush().map_err(io)
+    writeln!(w).map_err(io)
 }
 
-fn trials(a: &TrialsArgs, file: &RunConfig) -> Result<(), CliError> {
+/// Prints a line on stdout; a failed print (a full disk, a closed pipe) is an error of the
+/// run, not a panic.
+fn say(line: &str) -> Result<(), CliError> {
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "{line}")
+        .and_then(|()| out.flush())
+        .map_err(|e| CliError::Output(PathBuf::from("<stdout>"), e))
+}
+
+fn trials(a: &TrialsArgs, file: &RunConfig, config: Option<&Path>) -> Result<(), CliError> {
+    // Every output is checked against the inputs before any work is done.
+    let rec_path = records_path(&a.json);
+    let inputs: Vec<&Path> = [config, a.states.as_deref(), a.tracks.as_deref()]
+        .into_iter()
+        .flatten()
+        .collect();
+    check_outputs(&inputs, &[&a.json, &rec_path])?;
     let cfg = overridden(file, &a.world);
     let seed = a.seed.unwrap_or(cfg.sim.seed);
     let replays = match &a.tracks {
@@ -413,10 +424,9 @@ fn trials(a: &TrialsArgs, file: &RunConfig) -> Result<(), CliError> {
         }
         None => vec![Incoming::Launcher; a.limit.unwrap_or(1) as usize],
     };
-    // Open both outputs before the run: a bad path fails at once.
-    let rec_path = records_path(&a.json);
-    let mut out = create(&a.json)?;
-    let mut rec_out = create(&rec_path)?;
+    // Open both outputs before the run: an unwritable directory fails at once.
+    let mut out = AtomicFile::create(&a.json)?;
+    let mut rec_out = AtomicFile::create(&rec_path)?;
     let base = TrialSetup::new(cfg.sim_config(), cfg.controller_config())?;
     let pool = {
         let mut b = rayon::ThreadPoolBuilder::new();
@@ -477,9 +487,6 @@ fn trials(a: &TrialsArgs, file: &RunConfig) -> Result<(), CliError> {
         summaries.push(summarise(name, seed, &records, errors, wall, threads));
     }
     bar.finish_and_clear();
-    rec_out
-        .flush()
-        .map_err(|e| CliError::Output(rec_path.clone(), e))?;
     if ok_trials == 0 {
         return Err(CliError::AllFailed(first_error.unwrap_or_default()));
     }
@@ -524,7 +531,9 @@ fn trials(a: &TrialsArgs, file: &RunConfig) -> Result<(), CliError> {
                 .map_err(|e| CliError::Output(a.json.clone(), e.into()))?,
         );
     }
-    write_json(&a.json, &mut out, &v)?;
+    write_json(&mut out, &v)?;
+    rec_out.commit()?;
+    out.commit()?;
     eprintln!("wrote {} and {}", a.json.display(), rec_path.display());
     Ok(())
 }
@@ -533,10 +542,13 @@ fn fmt_m(x: Option<f64>) -> String {
     x.map_or("-".into(), |x| format!("{:.1} mm", x * 1e3))
 }
 
-fn rally(a: &RallyArgs, file: &RunConfig) -> Result<(), CliError> {
+fn rally(a: &RallyArgs, file: &RunConfig, config: Option<&Path>) -> Result<(), CliError> {
+    if let Some(p) = &a.json {
+        check_outputs(&config.into_iter().collect::<Vec<_>>(), &[p])?;
+    }
     let cfg = overridden(file, &a.world);
-    let mut out = match &a.json {
-        Some(p) => Some((p.clone(), create(p)?)),
+    let out = match &a.json {
+        Some(p) => Some(AtomicFile::create(p)?),
         None => None,
     };
     let name = a.strategy.unwrap_or(cfg.strategy.name.into());
@@ -552,9 +564,13 @@ fn rally(a: &RallyArgs, file: &RunConfig) -> Result<(), CliError> {
         } else {
             "unreachable"
         };
-        println!("stroke {} ({reach}): {}{land}", s.index, s.verdict.label());
+        say(&format!(
+            "stroke {} ({reach}): {}{land}",
+            s.index,
+            s.verdict.label()
+        ))?;
     }
-    println!(
+    say(&format!(
         "rally (seed {}, {}): {} legal returns, {} opponent returns, ended: {}; {} limit violations; {:.1} s simulated in {:.2} s",
         r.seed,
         r.strategy,
@@ -564,9 +580,10 @@ fn rally(a: &RallyArgs, file: &RunConfig) -> Result<(), CliError> {
         r.limit_violations,
         r.sim_time_s,
         r.wall_time_s
-    );
-    if let Some((p, w)) = out.as_mut() {
-        write_json(p, w, &r)?;
+    ))?;
+    if let Some(mut w) = out {
+        write_json(&mut w, &r)?;
+        w.commit()?;
     }
     Ok(())
 }
@@ -574,8 +591,8 @@ fn rally(a: &RallyArgs, file: &RunConfig) -> Result<(), CliError> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let r = load_config(cli.config.as_deref()).and_then(|cfg| match &cli.command {
-        Command::Trials(a) => trials(a, &cfg),
-        Command::Rally(a) => rally(a, &cfg),
+        Command::Trials(a) => trials(a, &cfg, cli.config.as_deref()),
+        Command::Rally(a) => rally(a, &cfg, cli.config.as_deref()),
     });
     match r {
         Ok(()) => ExitCode::SUCCESS,
