@@ -131,14 +131,13 @@ class YangInfoDict(TypedDict):
 # ---------------------------------------------------------------------- strike.rs
 
 
-class SelectOptionsDict(TypedDict):
-    """What ``select_strike`` takes besides the ball and the limits (every key)."""
+class CheckedStrikeOptions(TypedDict):
+    """``pingpong.StrikeOptions`` checked: plain floats, ints, names and tuples (every key)."""
 
-    strategy: str
     t_now: float
     z_m: float
     y_m: float
-    land_point: list[float]
+    land_point: tuple[float, float]
     land_speed_xy: float
     restitution: float
     stage2_points: int
@@ -150,7 +149,14 @@ class SelectOptionsDict(TypedDict):
     candidate_first_m: float
     candidate_spacing_m: float
     candidate_count: int
-    pose: list[float] | None
+    pose: tuple[float, ...] | None
+
+
+class SelectOptionsDict(CheckedStrikeOptions):
+    """What ``select_strike`` takes besides the ball and the limits: the checked options
+    and the strategy."""
+
+    strategy: str
 
 
 class StrikePointDict(TypedDict):

@@ -20,14 +20,14 @@ solution raises :class:`InfeasibleError` (a ``ValueError`` with ``reason``).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Literal, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
 
 from pingpong import _core
-from pingpong._core_types import EvaluationDict, SelectOptionsDict, StrikePointDict
+from pingpong._core_types import CheckedStrikeOptions, EvaluationDict, SelectOptionsDict, StrikePointDict
 from pingpong._validate import FloatArray, as_float, as_float_array, vec3
 
 #: Valid requests without a solution (net in the way, joint limits, no reachable point):
@@ -418,6 +418,8 @@ class StrikeOptions:
     candidate_count: int = 12
     pose: npt.ArrayLike | None = None
     limits: npt.ArrayLike | None = None
+    #: The checked values as the core takes them (set by ``__post_init__``).
+    _checked: CheckedStrikeOptions = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         lp = as_float_array(self.land_point, "land_point", (2,))
@@ -441,7 +443,7 @@ class StrikeOptions:
         limits = None
         if self.limits is not None:
             limits = tuple(tuple(float(x) for x in row) for row in as_float_array(self.limits, "limits", (5, 4)))
-        plain: dict[str, object] = {
+        checked: CheckedStrikeOptions = {
             "t_now": as_float(self.t_now, "t_now"),
             "z_m": z,
             "y_m": as_float(self.y_m, "y_m"),
@@ -458,31 +460,14 @@ class StrikeOptions:
             "candidate_spacing_m": as_float(self.candidate_spacing_m, "candidate_spacing_m", positive=True),
             "candidate_count": _count("candidate_count", self.candidate_count, 1, 16),
             "pose": pose,
-            "limits": limits,
         }
-        for name, value in plain.items():
+        for name, value in checked.items():
             object.__setattr__(self, name, value)
+        object.__setattr__(self, "limits", limits)
+        object.__setattr__(self, "_checked", checked)
 
     def _core_options(self, strategy: str) -> SelectOptionsDict:
-        return {
-            "strategy": strategy,
-            "t_now": self.t_now,
-            "z_m": self.z_m,
-            "y_m": self.y_m,
-            "land_point": [float(x) for x in as_float_array(self.land_point, "land_point", (2,))],
-            "land_speed_xy": self.land_speed_xy,
-            "restitution": self.restitution,
-            "stage2_points": self.stage2_points,
-            "reading": self.reading,
-            "penalty": self.penalty,
-            "outgoing": self.outgoing,
-            "reach": self.reach,
-            "bounce": self.bounce,
-            "candidate_first_m": self.candidate_first_m,
-            "candidate_spacing_m": self.candidate_spacing_m,
-            "candidate_count": self.candidate_count,
-            "pose": None if self.pose is None else [float(x) for x in as_float_array(self.pose, "pose", (5,))],
-        }
+        return {**self._checked, "strategy": strategy}
 
 
 def evaluate_strike(
