@@ -13,7 +13,7 @@ use super::error::{ModelError, check_positive};
 use super::flight::rk4_step;
 use super::params::BallModel;
 use super::state::BallState;
-use crate::math::{Real, Vec3, lit};
+use crate::math::{Real, Vec3, hermite_root, lit};
 
 /// Iteration cap of the touch-time search inside one step.
 pub const TOUCH_ITERATIONS: u32 = 8;
@@ -338,36 +338,13 @@ impl<T: Real> Iterator for Rollout<T> {
 /// Fraction τ ∈ [0, 1] of the step at which the centre reaches z = `z_touch`, from the cubic
 /// Hermite interpolant of z through the step's end points and vertical velocities.
 fn touch_fraction<T: Real>(a: &BallState<T>, b: &BallState<T>, h: T, z_touch: T) -> T {
-    let (z0, z1) = (a.pos.z - z_touch, b.pos.z - z_touch);
-    let (d0, d1) = (a.vel.z * h, b.vel.z * h);
-    let two = lit::<T>(2.0);
-    let three = lit::<T>(3.0);
-    // z(τ) = c0 + c1 τ + c2 τ² + c3 τ³
-    let c0 = z0;
-    let c1 = d0;
-    let c2 = three * (z1 - z0) - two * d0 - d1;
-    let c3 = two * (z0 - z1) + d0 + d1;
-    // Start from the secant root, refine with Newton, stay in [0, 1].
-    let denom = z0 - z1;
-    let mut tau = if denom > T::zero() {
-        (z0 / denom).clamp(T::zero(), T::one())
-    } else {
-        T::one()
-    };
-    for _ in 0..TOUCH_ITERATIONS {
-        let f = c0 + tau * (c1 + tau * (c2 + tau * c3));
-        let df = c1 + tau * (two * c2 + tau * three * c3);
-        if df.abs() <= T::default_epsilon() {
-            break;
-        }
-        let next = (tau - f / df).clamp(T::zero(), T::one());
-        if (next - tau).abs() <= T::default_epsilon() {
-            tau = next;
-            break;
-        }
-        tau = next;
-    }
-    tau
+    hermite_root(
+        a.pos.z - z_touch,
+        b.pos.z - z_touch,
+        a.vel.z * h,
+        b.vel.z * h,
+        TOUCH_ITERATIONS,
+    )
 }
 
 /// The centre at fraction τ of the step `a → b` of length `h`, from the cubic Hermite

@@ -2,7 +2,8 @@
 
 use super::error::PredictError;
 use super::options::{PredictOptions, start};
-use crate::ball::{BallModel, BallState, Event};
+use super::search::{FlightPoint, Level, Refine, locate_back};
+use crate::ball::{BallModel, BallState, Event, Rollout, RolloutOptions, Sample};
 use crate::math::{Real, Vec3};
 
 /// Which table bounce a query means. The robot stands at the −y end of the table, so
@@ -75,31 +76,133 @@ pub fn predict_bounce<T: Real>(
     opts: PredictOptions<T>,
 ) -> Result<Option<Bounce<T>>, PredictError> {
     which.validate()?;
-    let ro = start(state, t_s, model, &opts)?;
-    let mut index = 0u32;
-    // The rollout is bounded by `max_steps`, so is this loop.
-    for smp in ro {
-        if let Some(Event::Bounce {
-            t_s: tb,
-            before,
-            after,
-        }) = smp.event
-        {
-            index = index.saturating_add(1);
-            if which.matches(index, &before.pos) {
-                return Ok(Some(Bounce {
-                    t_s: tb,
-                    dt_s: tb - t_s,
-                    index,
-                    point: before.pos,
-                    before,
-                    after,
-                    takeoff_t_s: tb + model.bounce.dwell_s,
-                }));
+    let mut ro = start(state, t_s, model, &opts)?;
+    let mut seen = 0u32;
+    Ok(next_bounce(&mut ro, which, t_s, model, &mut seen)
+        .ok()
+        .map(|(b, _)| b))
+}
+
+/// A bounce and the grid sample that ends its step.
+pub(crate) type BounceStep<T> = (Bounce<T>, Sample<T>);
+
+/// The one bounce search: rolls `rollout` (started at `t0_s`) on to the bounce `which`,
+/// counting the bounces met in `seen`. Returns the bounce and the grid sample that ends its
+/// step, or the terminal event that ended the rollout first (`None`: it had ended already).
+/// Bounded by the rollout's step cap.
+pub(crate) fn next_bounce<T: Real>(
+    rollout: &mut Rollout<T>,
+    which: BounceSelector,
+    t0_s: T,
+    model: &BallModel<T>,
+    seen: &mut u32,
+) -> Result<BounceStep<T>, Option<Event<T>>> {
+    for smp in rollout.by_ref() {
+        match smp.event {
+            Some(Event::Bounce {
+                t_s: tb,
+                before,
+                after,
+            }) => {
+                *seen = seen.saturating_add(1);
+                if which.matches(*seen, &before.pos) {
+                    let bounce = Bounce {
+                        t_s: tb,
+                        dt_s: tb - t0_s,
+                        index: *seen,
+                        point: before.pos,
+                        before,
+                        after,
+                        takeoff_t_s: tb + model.bounce.dwell_s,
+                    };
+                    return Ok((bounce, smp));
+                }
             }
+            Some(e) => return Err(Some(e)),
+            None => {}
         }
     }
-    Ok(None)
+    Err(None)
+}
+
+/// Where the robot-half bounce is relative to the state handed in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum BounceSearch {
+    /// Forward first; if the forward rollout finds no robot-half bounce and the ball is over
+    /// the robot's half (y < 0), the bounce is taken to be behind it ([`Self::Behind`]).
+    /// A ball that has bounced on the robot's half and will bounce there again (a short ball)
+    /// is misread as "ahead": name the phase when it is known.
+    #[default]
+    Auto,
+    /// The bounce is ahead: the forward rollout must find it.
+    Ahead,
+    /// The ball has bounced already: the bounce is found by integrating backwards to the
+    /// table (its take-off point), and the touch point is the take-off point moved back by
+    /// the table dwell at the take-off's horizontal velocity.
+    Behind,
+}
+
+/// How the robot-half bounce was found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum BounceFound {
+    /// Ahead of the state, by the forward rollout.
+    Ahead,
+    /// Behind the state, by integrating backwards.
+    Behind,
+}
+
+/// The bounce on the robot's half, found ahead of the state or behind it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RobotBounce<T: Real> {
+    /// Time of the touch, s.
+    pub t_s: T,
+    /// The ball's centre at the touch, frame T (z = r): the origin of "along".
+    pub touch: Vec3<T>,
+    /// The state right after the impact map (frame T).
+    pub after: BallState<T>,
+    /// How it was found.
+    pub found: BounceFound,
+}
+
+/// The take-off of the robot-half bounce behind `start` (a ball that has bounced already):
+/// integrates backwards (steps of `opts.dt_s`, at most `opts.max_steps`) to the table top,
+/// with the exact crossing search. `None` when the ball does not reach the top within the
+/// cap, or reaches it off the robot's half or going down.
+pub(crate) fn bounce_behind<T: Real>(
+    start: &FlightPoint<T>,
+    model: &BallModel<T>,
+    opts: &RolloutOptions<T>,
+) -> Option<FlightPoint<T>> {
+    let r = model.ball.radius_m;
+    let dt = opts.dt_s;
+    let mut p = *start;
+    // z(τ) backwards: the level r − z is < 0 above the table and reaches 0 at the take-off.
+    let level = Level {
+        c: -Vec3::z(),
+        target: -r,
+    };
+    let mut hit = None;
+    if level.value(&p) >= T::zero() {
+        hit = Some(p);
+    } else {
+        for _ in 0..opts.max_steps {
+            let q = p.back(dt, model);
+            if level.value(&q) >= T::zero() {
+                hit = Some(locate_back(&p, &q, dt, &level, model, Refine::exact()).point);
+                break;
+            }
+            p = q;
+        }
+    }
+    let mut takeoff = hit?;
+    let s = takeoff.state;
+    if !(s.pos.y < T::zero() && model.table.over_top(s.pos.x, s.pos.y) && s.vel.z > T::zero()) {
+        return None;
+    }
+    takeoff.state.pos.z = r;
+    Some(takeoff)
 }
 
 #[cfg(test)]

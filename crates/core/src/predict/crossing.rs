@@ -1,17 +1,18 @@
 //! Predicted crossings of the ball with planes `z = h` and `y = c`.
 //!
 //! The rollout finds the grid step in which the plane function changes sign; the crossing
-//! time inside it is then refined by re-integrating the model from the step's start (one
-//! RK4 sub-step, with the bounce and the contact dwell if they fall inside) and solving for
-//! the root with the Illinois variant of regula falsi (bracketed, at most
-//! `max_refine_iterations`). The crossing is thus exact up to the integrator, not an
+//! inside it is then found by the one crossing search of [`super::search`] (a Hermite start,
+//! then safeguarded Newton on exact sub-steps of the model from the step's start, with the
+//! bounce and the contact dwell if they fall inside; at most `max_refine_iterations`
+//! sub-steps, to `time_tol_s`). The crossing is thus exact up to the integrator, not an
 //! interpolation between grid points.
 
 use super::bounce::BounceSelector;
 use super::error::PredictError;
 use super::options::{PredictOptions, start};
-use crate::ball::{BallModel, BallState, Event, Rollout, RolloutOptions};
-use crate::math::{Real, lit};
+use super::search::{FlightPoint, Level, Refine, locate};
+use crate::ball::{BallModel, BallState, Event};
+use crate::math::{Real, Vec3};
 
 /// Which way through the plane counts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -133,6 +134,29 @@ impl<T: Real> Plane<T> {
         }
     }
 
+    /// The plane as a level `c·p − offset` (the same sign as [`Self::value`]).
+    pub(crate) fn level(&self) -> Level<T> {
+        match *self {
+            Plane::Height { z_m, .. } => Level {
+                c: Vec3::z(),
+                target: z_m,
+            },
+            Plane::Y { y_m, .. } => Level {
+                c: Vec3::y(),
+                target: y_m,
+            },
+        }
+    }
+
+    /// The level that rises through 0 when the plane is crossed its way (a falling plane
+    /// is [`Self::level`] flipped; `Either` is taken as rising).
+    pub(crate) fn rising_level(&self) -> Level<T> {
+        match self.parts().1 {
+            Direction::Falling => self.level().flipped(),
+            Direction::Rising | Direction::Either => self.level(),
+        }
+    }
+
     fn validate(&self) -> Result<(), PredictError> {
         let (c, _, after) = self.parts();
         if !c.is_finite() {
@@ -178,30 +202,6 @@ impl<T: Real> Crossing<T> {
     }
 }
 
-/// The start of a search segment: a state, its time and its table contact left.
-#[derive(Clone, Copy)]
-struct Seg<T: Real> {
-    t_s: T,
-    state: BallState<T>,
-    contact_left_s: T,
-}
-
-/// The state `h` after the segment start, by the model (one sub-step; bounce and dwell
-/// included when they fall inside).
-fn state_after<T: Real>(model: &BallModel<T>, seg: &Seg<T>, h: T) -> BallState<T> {
-    if h <= T::zero() {
-        return seg.state;
-    }
-    let opts = RolloutOptions {
-        dt_s: h,
-        max_steps: 1,
-    };
-    Rollout::new_unchecked(seg.state, seg.t_s, model, opts)
-        .with_dwell_left_s(seg.contact_left_s)
-        .nth(1)
-        .map_or(seg.state, |s| s.state)
-}
-
 /// `true` when going from `f0` to `f1` crosses zero the way `direction` asks.
 fn counts<T: Real>(direction: Direction, f0: T, f1: T) -> bool {
     let z = T::zero();
@@ -235,10 +235,14 @@ pub fn predict_crossing<T: Real>(
     let mut ro = start(state, t_s, model, &opts)?;
     let (_, direction, after) = plane.parts();
     let _ = ro.next(); // the initial sample
-    let mut seg = Seg {
+    let mut seg = FlightPoint {
         t_s,
         state: *state,
-        contact_left_s: opts.contact_left_s,
+        dwell_left_s: opts.contact_left_s,
+    };
+    let refine = Refine {
+        time_tol_s: opts.time_tol_s,
+        max_iterations: opts.max_refine_iterations,
     };
     let mut armed = after.is_none();
     let mut bounces = 0u32;
@@ -254,20 +258,36 @@ pub fn predict_crossing<T: Real>(
             if !armed && after.is_some_and(|w| w.matches(bounces, &before.pos)) {
                 armed = true;
                 // Search only after the touch of the selected bounce.
-                seg = Seg {
+                seg = FlightPoint {
                     t_s: tb,
                     state: post,
-                    contact_left_s: model.bounce.dwell_s,
+                    dwell_left_s: model.bounce.dwell_s,
                 };
             }
         }
+        let end = FlightPoint {
+            t_s: smp.t_s,
+            state: smp.state,
+            dwell_left_s: ro.dwell_left_s(),
+        };
         if armed {
             let f0 = plane.value(&seg.state);
             let f1 = plane.value(&smp.state);
             if counts(direction, f0, f1) {
-                let (tau, st, status, iterations) =
-                    refine(model, &plane, &seg, f0, smp.t_s - seg.t_s, f1, &opts);
-                let t_c = seg.t_s + tau;
+                // The search wants the level rising through 0 over the step.
+                let level = if f0 < T::zero() {
+                    plane.level()
+                } else {
+                    plane.level().flipped()
+                };
+                let found = locate(&seg, &end, &level, model, refine);
+                let (t_c, st) = (found.point.t_s, found.point.state);
+                let status = if found.converged {
+                    RefineStatus::Converged
+                } else {
+                    RefineStatus::OutOfIterations
+                };
+                let iterations = found.iterations;
                 // A bounce of this step that comes after the crossing does not count.
                 let bounces_at = match smp.event {
                     Some(Event::Bounce { t_s: tb, .. }) if tb >= t_c => bounces.saturating_sub(1),
@@ -286,82 +306,16 @@ pub fn predict_crossing<T: Real>(
         if smp.event.is_some_and(|e| e.is_terminal()) {
             return Ok(None);
         }
-        seg = Seg {
-            t_s: smp.t_s,
-            state: smp.state,
-            contact_left_s: ro.dwell_left_s(),
-        };
+        seg = end;
     }
     Ok(None)
-}
-
-/// The root of the plane function on `(0, len]` from the segment start (`f0` at 0, `f1`
-/// at `len`, opposite signs), by the Illinois method. Returns (offset, state, status,
-/// iterations).
-fn refine<T: Real>(
-    model: &BallModel<T>,
-    plane: &Plane<T>,
-    seg: &Seg<T>,
-    f0: T,
-    len: T,
-    f1: T,
-    opts: &PredictOptions<T>,
-) -> (T, BallState<T>, RefineStatus, u32) {
-    let end = state_after(model, seg, len);
-    if f1 == T::zero() || len <= opts.time_tol_s {
-        return (len, end, RefineStatus::Converged, 0);
-    }
-    let (mut lo, mut flo, mut hi, mut fhi) = (T::zero(), f0, len, f1);
-    let mut side = 0i8;
-    let mut best = (len, end);
-    let half = lit::<T>(0.5);
-    for it in 1..=opts.max_refine_iterations {
-        let denom = fhi - flo;
-        let mut c = if denom != T::zero() {
-            (lo * fhi - hi * flo) / denom
-        } else {
-            (lo + hi) * half
-        };
-        if !(c > lo && c < hi) {
-            c = (lo + hi) * half;
-        }
-        let sc = state_after(model, seg, c);
-        let fc = plane.value(&sc);
-        best = (c, sc);
-        if fc == T::zero() {
-            return (c, sc, RefineStatus::Converged, it);
-        }
-        if (fc > T::zero()) == (fhi > T::zero()) {
-            hi = c;
-            fhi = fc;
-            if side == 1 {
-                flo *= half;
-            }
-            side = 1;
-        } else {
-            lo = c;
-            flo = fc;
-            if side == -1 {
-                fhi *= half;
-            }
-            side = -1;
-        }
-        if hi - lo <= opts.time_tol_s {
-            return (c, sc, RefineStatus::Converged, it);
-        }
-    }
-    (
-        best.0,
-        best.1,
-        RefineStatus::OutOfIterations,
-        opts.max_refine_iterations,
-    )
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::{Vec3, to_f64};
+    use crate::ball::{Rollout, RolloutOptions};
+    use crate::math::{lit, to_f64};
 
     /// A real serve (fixture id 1501): bounces at y ≈ 0.81, then at y ≈ −0.67, and rises
     /// through z = 0.25 at t ≈ 0.81 s.

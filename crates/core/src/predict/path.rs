@@ -1,10 +1,15 @@
-//! The predicted path after a bounce, sampled without allocation.
+//! The predicted path after a bounce: sampled without allocation ([`path_after_bounce`]), or
+//! walked step by step after the robot-half bounce, found ahead or behind the ball
+//! ([`walk_after_bounce`], the path the strike candidates are placed on).
 
-use super::bounce::{Bounce, BounceSelector};
+use super::bounce::{
+    Bounce, BounceFound, BounceSearch, BounceSelector, RobotBounce, bounce_behind, next_bounce,
+};
 use super::error::PredictError;
 use super::options::{PredictOptions, start};
-use crate::ball::{BallModel, BallState, Event, Rollout, Sample};
-use crate::math::Real;
+use super::search::FlightPoint;
+use crate::ball::{BallModel, BallState, Event, ModelError, Rollout, RolloutOptions, Sample};
+use crate::math::{Real, Vec3};
 
 /// An iterator over the ball's path after the selected bounce: first the touch (the state
 /// right after the impact, carrying the [`Event::Bounce`]), then the rollout's grid samples
@@ -14,9 +19,9 @@ use crate::math::Real;
 #[derive(Clone, Debug)]
 pub struct PathAfterBounce<T: Real> {
     rollout: Rollout<T>,
+    model: BallModel<T>,
     which: BounceSelector,
     t0_s: T,
-    dwell_s: T,
     seen: u32,
     bounce: Option<Bounce<T>>,
     /// The grid sample that ends the bounce's step, yielded right after the touch.
@@ -41,30 +46,22 @@ impl<T: Real> Iterator for PathAfterBounce<T> {
             return self.rollout.next();
         }
         // Skip to the selected bounce (bounded by the rollout's step cap).
-        for s in self.rollout.by_ref() {
-            if let Some(Event::Bounce { t_s, before, after }) = s.event {
-                self.seen = self.seen.saturating_add(1);
-                if self.which.matches(self.seen, &before.pos) {
-                    self.bounce = Some(Bounce {
-                        t_s,
-                        dt_s: t_s - self.t0_s,
-                        index: self.seen,
-                        point: before.pos,
-                        before,
-                        after,
-                        takeoff_t_s: t_s + self.dwell_s,
-                    });
-                    // The event is reported once, on the touch sample.
-                    self.pending = Some(Sample { event: None, ..s });
-                    return Some(Sample {
-                        t_s,
-                        state: after,
-                        event: s.event,
-                    });
-                }
-            }
-        }
-        None
+        let (bounce, end) = next_bounce(
+            &mut self.rollout,
+            self.which,
+            self.t0_s,
+            &self.model,
+            &mut self.seen,
+        )
+        .ok()?;
+        self.bounce = Some(bounce);
+        // The event is reported once, on the touch sample.
+        self.pending = Some(Sample { event: None, ..end });
+        Some(Sample {
+            t_s: bounce.t_s,
+            state: bounce.after,
+            event: end.event,
+        })
     }
 }
 
@@ -83,9 +80,9 @@ pub fn path_after_bounce<T: Real>(
     let rollout = start(state, t_s, model, &opts)?;
     Ok(PathAfterBounce {
         rollout,
+        model: *model,
         which,
         t0_s: t_s,
-        dwell_s: model.bounce.dwell_s,
         seen: 0,
         bounce: None,
         pending: None,
@@ -116,6 +113,218 @@ pub fn fill_path_after_bounce<T: Real>(
         n += 1;
     }
     Ok(n)
+}
+
+/// Why a walked path ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum PathEnd {
+    /// Everything searched for was found.
+    Complete,
+    /// A second bounce on the table (the ball must be struck before it).
+    SecondBounce,
+    /// The net.
+    Net,
+    /// An edge or a side of the table.
+    Edge,
+    /// The floor.
+    Floor,
+    /// The rollout's step cap.
+    StepLimit,
+    /// The ball passed behind `end_y_t_m`.
+    BehindRobot,
+    /// `horizon_s` after the bounce.
+    Horizon,
+}
+
+/// How far the path after the robot-half bounce is walked.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Walk<T: Real> {
+    /// The rollout's step and step cap (the bound of the whole walk, each way).
+    pub rollout: RolloutOptions<T>,
+    /// Where the robot-half bounce is.
+    pub bounce: BounceSearch,
+    /// The path is not followed longer than this after the bounce, s.
+    pub horizon_s: T,
+    /// … nor to y below this (frame T), m: the ball has passed the robot.
+    pub end_y_t_m: T,
+}
+
+/// Why no robot-half bounce was found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum NoBounce {
+    /// The ball hits the net first.
+    Net,
+    /// It hits an edge or the floor first.
+    EdgeOrFloor,
+    /// The rollout's step cap comes first.
+    StepLimit,
+    /// No robot-half bounce behind the ball.
+    NotBehind,
+    /// The rollout from the take-off found behind was refused.
+    Model(ModelError),
+}
+
+/// Walks the path after the robot-half bounce of the ball from `state` at `t_s` (inputs
+/// validated by the caller), calling `visit(bounce, p0, p1)` on each stretch `p0 → p1` (on
+/// which [`FlightPoint::advance`] from `p0` is exact: no bounce or obstacle inside) until it
+/// returns `true` or the path ends. Bounded by the rollout's step cap, each way.
+///
+/// # Errors
+/// [`NoBounce`] when the ball does not bounce on the robot's half ahead (net, edge, floor,
+/// step cap first) and, when searched, no bounce is found behind it.
+pub fn walk_after_bounce<T: Real, F>(
+    state: &BallState<T>,
+    t_s: T,
+    model: &BallModel<T>,
+    walk: &Walk<T>,
+    visit: &mut F,
+) -> Result<(RobotBounce<T>, PathEnd), NoBounce>
+where
+    F: FnMut(&RobotBounce<T>, &FlightPoint<T>, &FlightPoint<T>) -> bool,
+{
+    let start = FlightPoint {
+        t_s,
+        state: *state,
+        dwell_left_s: T::zero(),
+    };
+    if walk.bounce != BounceSearch::Behind {
+        match bounce_ahead(&start, model, walk) {
+            Ok((bounce, first_end, rollout)) => {
+                let touch = FlightPoint {
+                    t_s: bounce.t_s,
+                    state: bounce.after,
+                    dwell_left_s: model.bounce.dwell_s,
+                };
+                if visit(&bounce, &touch, &first_end) {
+                    return Ok((bounce, PathEnd::Complete));
+                }
+                return Ok(follow(bounce, first_end, rollout, model, walk, visit));
+            }
+            Err(e) => {
+                let ahead_only = walk.bounce == BounceSearch::Ahead;
+                if ahead_only || state.pos.y >= T::zero() {
+                    return Err(e);
+                }
+            }
+        }
+    }
+    let takeoff = bounce_behind(&start, model, &walk.rollout).ok_or(NoBounce::NotBehind)?;
+    let dwell = model.bounce.dwell_s;
+    let v = takeoff.state.vel;
+    let bounce = RobotBounce {
+        t_s: takeoff.t_s - dwell,
+        touch: Vec3::new(
+            takeoff.state.pos.x - v.x * dwell,
+            takeoff.state.pos.y - v.y * dwell,
+            model.ball.radius_m,
+        ),
+        after: takeoff.state,
+        found: BounceFound::Behind,
+    };
+    let mut rollout =
+        Rollout::new(takeoff.state, takeoff.t_s, model, walk.rollout).map_err(NoBounce::Model)?;
+    // The first item is the start itself.
+    let _ = rollout.next();
+    Ok(follow(bounce, takeoff, rollout, model, walk, visit))
+}
+
+type Ahead<T> = (RobotBounce<T>, FlightPoint<T>, Rollout<T>);
+
+/// Rolls forward to the robot-half bounce: the bounce, the end of its step, the rollout.
+fn bounce_ahead<T: Real>(
+    start: &FlightPoint<T>,
+    model: &BallModel<T>,
+    walk: &Walk<T>,
+) -> Result<Ahead<T>, NoBounce> {
+    let mut rollout =
+        Rollout::new(start.state, start.t_s, model, walk.rollout).map_err(NoBounce::Model)?;
+    let mut seen = 0;
+    match next_bounce(
+        &mut rollout,
+        BounceSelector::OwnHalf,
+        start.t_s,
+        model,
+        &mut seen,
+    ) {
+        Ok((b, end)) => {
+            let bounce = RobotBounce {
+                t_s: b.t_s,
+                touch: b.point,
+                after: b.after,
+                found: BounceFound::Ahead,
+            };
+            let end = FlightPoint {
+                t_s: end.t_s,
+                state: end.state,
+                dwell_left_s: (b.takeoff_t_s - end.t_s).max(T::zero()),
+            };
+            Ok((bounce, end, rollout))
+        }
+        Err(Some(Event::Net)) => Err(NoBounce::Net),
+        Err(Some(Event::Edge | Event::Floor)) => Err(NoBounce::EdgeOrFloor),
+        Err(_) => Err(NoBounce::StepLimit),
+    }
+}
+
+/// Follows the rollout from `base` (a point after the bounce) to the end of the path.
+fn follow<T: Real, F>(
+    bounce: RobotBounce<T>,
+    mut base: FlightPoint<T>,
+    rollout: Rollout<T>,
+    model: &BallModel<T>,
+    walk: &Walk<T>,
+    visit: &mut F,
+) -> (RobotBounce<T>, PathEnd)
+where
+    F: FnMut(&RobotBounce<T>, &FlightPoint<T>, &FlightPoint<T>) -> bool,
+{
+    let dwell_end = bounce.t_s + model.bounce.dwell_s;
+    let t_end = bounce.t_s + walk.horizon_s;
+    // Bounded by the rollout's step cap.
+    for sample in rollout {
+        let end = FlightPoint {
+            t_s: sample.t_s,
+            state: sample.state,
+            dwell_left_s: (dwell_end - sample.t_s).max(T::zero()),
+        };
+        match sample.event {
+            Some(Event::Bounce { t_s, before, .. }) => {
+                // The flight up to the second touch is valid: visit it, then end.
+                let touch = FlightPoint {
+                    t_s,
+                    state: before,
+                    dwell_left_s: (dwell_end - t_s).max(T::zero()),
+                };
+                if touch.t_s > base.t_s && visit(&bounce, &base, &touch) {
+                    return (bounce, PathEnd::Complete);
+                }
+                return (bounce, PathEnd::SecondBounce);
+            }
+            Some(Event::Net) => return (bounce, PathEnd::Net),
+            Some(Event::Edge) => return (bounce, PathEnd::Edge),
+            Some(Event::StepLimit) => return (bounce, PathEnd::StepLimit),
+            Some(Event::Floor) => {
+                if visit(&bounce, &base, &end) {
+                    return (bounce, PathEnd::Complete);
+                }
+                return (bounce, PathEnd::Floor);
+            }
+            None => {}
+        }
+        if visit(&bounce, &base, &end) {
+            return (bounce, PathEnd::Complete);
+        }
+        if end.state.pos.y < walk.end_y_t_m {
+            return (bounce, PathEnd::BehindRobot);
+        }
+        if end.t_s > t_end {
+            return (bounce, PathEnd::Horizon);
+        }
+        base = end;
+    }
+    (bounce, PathEnd::StepLimit)
 }
 
 #[cfg(test)]

@@ -5,215 +5,32 @@
 //! y < 0 in frame T), and the candidate strike points U1 = {p_1 … p_m} are placed evenly along
 //! it: the paper's `x_land + 0.07, 0.14, …, 0.42 m` (Su, section 6.2) becomes, in our frames,
 //! the distance travelled in −y from the touch point of the bounce ("along"),
-//! `first_m + k · spacing_m`, `k = 0 … count − 1`. Each candidate is located exactly inside
-//! its integration step (safeguarded Newton on an RK4 sub-step, not interpolated), so it lies
-//! on the same path the rollout integrates.
+//! `first_m + k · spacing_m`, `k = 0 … count − 1`. The path, its robot-half bounce (ahead or
+//! behind the ball) and the point of each candidate inside its integration step come from
+//! `predict` ([`walk_after_bounce`], [`locate`]: safeguarded Newton on exact sub-steps, not
+//! interpolated), so a candidate lies on the same path the rollout integrates.
 //!
 //! Everything is in frame T; [`crate::frames`] converts positions to and from the robot
 //! frame M.
 
 use super::error::{StrikeError, check_finite, check_finite3};
-use crate::ball::{BallModel, BallState, Event, ModelError, Rollout, RolloutOptions, rk4_step};
+use crate::ball::{BallModel, BallState, ModelError, RolloutOptions};
 use crate::frames::{robot_y_to_table, table_to_robot};
 use crate::math::{Real, Vec3, lit};
+use crate::predict::{
+    BounceSearch, FlightPoint, Level, NoBounce, PathEnd, Plane, Refine, RobotBounce, Walk, locate,
+    walk_after_bounce,
+};
 
 /// Capacity of every candidate array (stage-1 candidates, stage-2 points).
 pub const MAX_CANDIDATES: usize = 16;
 
-/// Iteration cap of the crossing search inside one step.
-pub const LOCATE_ITERATIONS: u32 = 24;
-
-/// A point of the predicted path: the time, the state (frame T) and the table contact time
-/// left (after a bounce the ball slides on the top for the dwell before it takes off).
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub struct PathPoint<T: Real> {
-    /// Time, s (the clock of the state handed in).
-    pub t_s: T,
-    /// Ball state, frame T.
-    pub state: BallState<T>,
-    /// Table contact left, s (0 in flight).
-    pub dwell_left_s: T,
-}
-
-impl<T: Real> PathPoint<T> {
-    /// The point `h_s` later (`h_s ≥ 0`), on a stretch without a bounce or an obstacle:
-    /// slides for what is left of the dwell (centre at z = r, velocity kept), then one RK4
-    /// step — exactly what [`Rollout`] does inside a step.
-    pub fn advance(&self, h_s: T, model: &BallModel<T>) -> Self {
-        let mut s = self.state;
-        let used = self.dwell_left_s.min(h_s).max(T::zero());
-        if used > T::zero() {
-            s.pos.x += s.vel.x * used;
-            s.pos.y += s.vel.y * used;
-            s.pos.z = model.ball.radius_m;
-        }
-        let fly = h_s - used;
-        if fly > T::zero() {
-            s = rk4_step(&s, fly, &model.ball);
-        }
-        Self {
-            t_s: self.t_s + h_s,
-            state: s,
-            dwell_left_s: self.dwell_left_s - used,
-        }
+/// The ball has travelled `along_m` in −y from `y_ref` (frame T): `y_ref − y − along`.
+fn along<T: Real>(y_ref: T, along_m: T) -> Level<T> {
+    Level {
+        c: -Vec3::y(),
+        target: along_m - y_ref,
     }
-}
-
-/// A linear functional of the position, `g(p) = c·p − target`, whose zero is searched.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Level<T: Real> {
-    pub(crate) c: Vec3<T>,
-    pub(crate) target: T,
-}
-
-impl<T: Real> Level<T> {
-    /// z = h.
-    pub(crate) fn height(h: T) -> Self {
-        Self {
-            c: Vec3::z(),
-            target: h,
-        }
-    }
-
-    /// The ball has travelled `along_m` in −y from `y_ref` (frame T): `y_ref − y − along`.
-    pub(crate) fn along(y_ref: T, along_m: T) -> Self {
-        Self {
-            c: -Vec3::y(),
-            target: along_m - y_ref,
-        }
-    }
-
-    /// The plane y = `y_t` (frame T) reached from +y: `y_t − y`.
-    pub(crate) fn plane_y(y_t: T) -> Self {
-        Self {
-            c: -Vec3::y(),
-            target: -y_t,
-        }
-    }
-
-    #[inline]
-    pub(crate) fn value(&self, p: &PathPoint<T>) -> T {
-        self.c.dot(&p.state.pos) - self.target
-    }
-
-    #[inline]
-    fn rate(&self, p: &PathPoint<T>) -> T {
-        if p.dwell_left_s > T::zero() {
-            // Sliding: z is held at r, x and y move with the velocity.
-            let mut v = p.state.vel;
-            v.z = T::zero();
-            self.c.dot(&v)
-        } else {
-            self.c.dot(&p.state.vel)
-        }
-    }
-}
-
-/// The point of the stretch `p0 → p1` (`p1 = p0.advance(p1.t_s − p0.t_s)`) where `level`
-/// reaches 0, given `level(p0) < 0 ≤ level(p1)` (returns `p0` when `level(p0) ≥ 0`, `p1`
-/// when `level(p1) ≤ 0`).
-///
-/// The start is the root of the cubic Hermite interpolant of the level over the stretch
-/// (its values and rates at both ends); then safeguarded Newton on the sub-step length
-/// τ ∈ [0, h]: each iterate is an exact RK4 sub-step from `p0`, the slope is the velocity
-/// along `c`, and a step leaving the bracket is replaced by bisection; at most
-/// [`LOCATE_ITERATIONS`] iterations (typically one or two sub-steps).
-pub(crate) fn locate<T: Real>(
-    p0: &PathPoint<T>,
-    p1: &PathPoint<T>,
-    level: &Level<T>,
-    model: &BallModel<T>,
-) -> PathPoint<T> {
-    let h = p1.t_s - p0.t_s;
-    let g0 = level.value(p0);
-    if g0 >= T::zero() || h <= T::zero() {
-        return *p0;
-    }
-    let g1 = level.value(p1);
-    if g1 <= T::zero() {
-        return *p1;
-    }
-    let (mut lo, mut hi) = (T::zero(), h);
-    let tol_g = T::default_epsilon() * lit::<T>(8.0) * (T::one() + level.target.abs());
-    let tol_t = T::default_epsilon() * lit::<T>(4.0) * (T::one() + h);
-    let mut tau = if p0.dwell_left_s > T::zero() {
-        // Sliding then flying: not smooth, start from the secant.
-        h * (-g0 / (g1 - g0))
-    } else {
-        h * hermite_root(g0, g1, level.rate(p0) * h, level.rate(p1) * h)
-    };
-    let mut best = *p1;
-    for _ in 0..LOCATE_ITERATIONS {
-        if !(tau > lo && tau < hi) {
-            tau = (lo + hi) * lit::<T>(0.5);
-        }
-        let p = p0.advance(tau, model);
-        let g = level.value(&p);
-        best = p;
-        if g.abs() <= tol_g {
-            break;
-        }
-        if g < T::zero() {
-            lo = tau;
-        } else {
-            hi = tau;
-        }
-        if hi - lo <= tol_t {
-            break;
-        }
-        let rate = level.rate(&p);
-        if rate.abs() > T::default_epsilon() {
-            let step = g / rate;
-            if step.abs() <= tol_t {
-                // The Newton step is below the time resolution: `p` is the root.
-                break;
-            }
-            tau -= step;
-        } else {
-            tau = (lo + hi) * lit::<T>(0.5);
-        }
-    }
-    best
-}
-
-/// The root s ∈ [0, 1] of the cubic Hermite interpolant through (0, g0) and (1, g1) with
-/// slopes d0, d1 (g0 < 0 < g1): Newton from the secant root, at most 6 iterations.
-fn hermite_root<T: Real>(g0: T, g1: T, d0: T, d1: T) -> T {
-    let (two, three) = (lit::<T>(2.0), lit::<T>(3.0));
-    let c2 = three * (g1 - g0) - two * d0 - d1;
-    let c3 = two * (g0 - g1) + d0 + d1;
-    let mut s = (-g0 / (g1 - g0)).clamp(T::zero(), T::one());
-    for _ in 0..6 {
-        let f = g0 + s * (d0 + s * (c2 + s * c3));
-        let df = d0 + s * (two * c2 + s * three * c3);
-        if df.abs() <= T::default_epsilon() {
-            break;
-        }
-        let next = (s - f / df).clamp(T::zero(), T::one());
-        if (next - s).abs() <= T::default_epsilon() {
-            return next;
-        }
-        s = next;
-    }
-    s
-}
-
-/// Where the robot-half bounce is relative to the state handed in.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-#[non_exhaustive]
-pub enum BounceSearch {
-    /// Forward first; if the forward rollout finds no robot-half bounce and the ball is over
-    /// the robot's half (y < 0), the bounce is taken to be behind it ([`Self::Behind`]).
-    /// A ball that has bounced on the robot's half and will bounce there again (a short ball)
-    /// is misread as "ahead": name the phase when it is known.
-    #[default]
-    Auto,
-    /// The bounce is ahead: the forward rollout must find it.
-    Ahead,
-    /// The ball has bounced already: the bounce is found by integrating backwards to the
-    /// table (its take-off point), and the touch point is the take-off point moved back by
-    /// the table dwell at the take-off's horizontal velocity.
-    Behind,
 }
 
 /// How the path is searched and where the candidates go.
@@ -322,55 +139,20 @@ impl<T: Real> CandidateOptions<T> {
         self.rollout.validate().map_err(model_error)
     }
 
+    /// The walk of the path these options ask for (`end_y_robot_m` in frame T).
+    pub fn walk(&self) -> Walk<T> {
+        Walk {
+            rollout: self.rollout,
+            bounce: self.bounce,
+            horizon_s: self.horizon_s,
+            end_y_t_m: robot_y_to_table(self.end_y_robot_m),
+        }
+    }
+
     /// Along-track distance of candidate `k`, m.
     pub fn along_m(&self, k: usize) -> T {
         self.first_m + self.spacing_m * lit::<T>(k as f64)
     }
-}
-
-/// How the robot-half bounce was found.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[non_exhaustive]
-pub enum BounceFound {
-    /// Ahead of the state, by the forward rollout.
-    Ahead,
-    /// Behind the state, by integrating backwards.
-    Behind,
-}
-
-/// The bounce on the robot's half.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RobotBounce<T: Real> {
-    /// Time of the touch, s.
-    pub t_s: T,
-    /// The ball's centre at the touch, frame T (z = r): the origin of "along".
-    pub touch: Vec3<T>,
-    /// The state right after the impact map (frame T).
-    pub after: BallState<T>,
-    /// How it was found.
-    pub found: BounceFound,
-}
-
-/// Why the followed path ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[non_exhaustive]
-pub enum PathEnd {
-    /// Everything searched for was found.
-    Complete,
-    /// A second bounce on the table (the ball must be struck before it).
-    SecondBounce,
-    /// The net.
-    Net,
-    /// An edge or a side of the table.
-    Edge,
-    /// The floor.
-    Floor,
-    /// The rollout's step cap.
-    StepLimit,
-    /// The ball passed behind `end_y_robot_m`.
-    BehindRobot,
-    /// `horizon_s` after the bounce.
-    Horizon,
 }
 
 /// A candidate strike point on the predicted path.
@@ -387,7 +169,7 @@ pub struct Candidate<T: Real> {
 }
 
 impl<T: Real> Candidate<T> {
-    fn from_point(p: &PathPoint<T>, along_m: T) -> Self {
+    fn from_point(p: &FlightPoint<T>, along_m: T) -> Self {
         Self {
             t_s: p.t_s,
             along_m,
@@ -397,8 +179,8 @@ impl<T: Real> Candidate<T> {
     }
 
     /// The candidate as a path point (to integrate on from it).
-    pub fn point(&self) -> PathPoint<T> {
-        PathPoint {
+    pub fn point(&self) -> FlightPoint<T> {
+        FlightPoint {
             t_s: self.t_s,
             state: self.state,
             dwell_left_s: self.dwell_left_s,
@@ -492,26 +274,19 @@ pub fn post_bounce_candidates<T: Real>(
     scan_path(state, t_s, model, opts, None).map(|(c, _)| c)
 }
 
-/// What else to find on the path in the same pass as the candidates.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) enum Crossing<T: Real> {
-    /// The first rising crossing of z = h after the bounce.
-    RisingHeight(T),
-    /// The crossing of the plane y = const (frame T) after the bounce.
-    PlaneY(T),
-}
-
 /// The candidates, and the crossing when one was asked for (or why it is not on the path).
 pub(crate) type Scan<T> = (Candidates<T>, Option<Result<Candidate<T>, StrikeError>>);
 
 /// Walks the path after the robot-half bounce once: the candidates, and the point of
-/// `crossing` (with the reason when it is not on the path).
+/// `crossing` (with the reason when it is not on the path): a [`Plane::Height`] crossed
+/// rising (fixed height) or a [`Plane::Y`] crossed toward the robot (virtual plane), after
+/// the bounce.
 pub(crate) fn scan_path<T: Real>(
     state: &BallState<T>,
     t_s: T,
     model: &BallModel<T>,
     opts: &CandidateOptions<T>,
-    crossing: Option<Crossing<T>>,
+    crossing: Option<Plane<T>>,
 ) -> Result<Scan<T>, StrikeError> {
     opts.validate()?;
     model.validate().map_err(model_error)?;
@@ -526,39 +301,36 @@ pub(crate) fn scan_path<T: Real>(
     let mut first_piece = true;
     let want_crossing = crossing.is_some();
 
-    let mut visit = |bounce: &RobotBounce<T>, p0: &PathPoint<T>, p1: &PathPoint<T>| -> bool {
+    let mut visit = |bounce: &RobotBounce<T>, p0: &FlightPoint<T>, p1: &FlightPoint<T>| -> bool {
         let y_ref = bounce.touch.y;
         // Candidates (Su, section 6.2): along = first + k·spacing.
         while next_k < opts.count {
-            let along = opts.along_m(next_k);
-            let level = Level::along(y_ref, along);
+            let along_m = opts.along_m(next_k);
+            let level = along(y_ref, along_m);
             if level.value(p1) < T::zero() {
                 break;
             }
-            let at = locate(p0, p1, &level, model);
-            if list.push(Candidate::from_point(&at, along)).is_err() {
+            let at = locate(p0, p1, &level, model, Refine::exact()).point;
+            if list.push(Candidate::from_point(&at, along_m)).is_err() {
                 next_k = opts.count;
                 break;
             }
             next_k += 1;
         }
         if let (Some(c), None) = (crossing, &found) {
-            let level = match c {
-                Crossing::RisingHeight(z) => Level::height(z),
-                Crossing::PlaneY(y) => Level::plane_y(y),
-            };
+            let level = c.rising_level();
             let g0 = level.value(p0);
             if first_piece && g0 >= T::zero() {
                 found = Some(Err(match c {
-                    Crossing::RisingHeight(_) => {
+                    Plane::Height { .. } => {
                         StrikeError::InvalidInput("strike height must be above the ball radius")
                     }
-                    Crossing::PlaneY(_) => {
+                    Plane::Y { .. } => {
                         StrikeError::Infeasible("the virtual plane lies before the bounce")
                     }
                 }));
             } else if g0 < T::zero() && level.value(p1) >= T::zero() {
-                let at = locate(p0, p1, &level, model);
+                let at = locate(p0, p1, &level, model, Refine::exact()).point;
                 let along = y_ref - at.state.pos.y;
                 found = Some(Ok(Candidate::from_point(&at, along)));
             }
@@ -566,15 +338,14 @@ pub(crate) fn scan_path<T: Real>(
         first_piece = false;
         next_k >= opts.count && (!want_crossing || found.is_some())
     };
-    let (bounce, end) = walk_after_bounce(state, t_s, model, opts, &mut visit)?;
+    let (bounce, end) =
+        walk_after_bounce(state, t_s, model, &opts.walk(), &mut visit).map_err(no_bounce)?;
     let found = crossing.map(|c| {
         found.unwrap_or(Err(match c {
-            Crossing::RisingHeight(_) => {
+            Plane::Height { .. } => {
                 StrikeError::Infeasible("the ball does not rise to the strike height")
             }
-            Crossing::PlaneY(_) => {
-                StrikeError::Infeasible("the ball does not reach the virtual plane")
-            }
+            Plane::Y { .. } => StrikeError::Infeasible("the ball does not reach the virtual plane"),
         }))
     });
     Ok((Candidates { bounce, list, end }, found))
@@ -585,7 +356,7 @@ pub(crate) fn scan_path<T: Real>(
 /// steps of `dt_s`, for at most `max_steps` steps. Fills `out` in order and stops when it is
 /// full; returns how many were found.
 pub(crate) fn points_along<T: Real>(
-    start: &PathPoint<T>,
+    start: &FlightPoint<T>,
     y_ref: T,
     alongs: &[T],
     model: &BallModel<T>,
@@ -598,7 +369,7 @@ pub(crate) fn points_along<T: Real>(
     let mut idx = 0;
     // Targets already reached at the start (bounded by `alongs.len()`).
     while let Some(&along) = alongs.get(idx) {
-        if Level::along(y_ref, along).value(&p0) < T::zero() {
+        if self::along(y_ref, along).value(&p0) < T::zero() {
             break;
         }
         if out.push(Candidate::from_point(&p0, along)).is_err() {
@@ -614,11 +385,11 @@ pub(crate) fn points_along<T: Real>(
         let p1 = p0.advance(dt_s, model);
         // The targets reached within this step (bounded by `alongs.len()`).
         while let Some(&along) = alongs.get(idx) {
-            let level = Level::along(y_ref, along);
+            let level = self::along(y_ref, along);
             if level.value(&p1) < T::zero() {
                 break;
             }
-            let at = locate(&p0, &p1, &level, model);
+            let at = locate(&p0, &p1, &level, model, Refine::exact()).point;
             if out.push(Candidate::from_point(&at, along)).is_err() {
                 return n;
             }
@@ -630,278 +401,22 @@ pub(crate) fn points_along<T: Real>(
     n
 }
 
-/// Follows the path after the robot-half bounce, calling `visit(bounce, p0, p1)` on each
-/// stretch `p0 → p1` (on which [`PathPoint::advance`] from `p0` is exact) until it returns
-/// `true` or the path ends.
-fn walk_after_bounce<T: Real, F>(
-    state: &BallState<T>,
-    t_s: T,
-    model: &BallModel<T>,
-    opts: &CandidateOptions<T>,
-    visit: &mut F,
-) -> Result<(RobotBounce<T>, PathEnd), StrikeError>
-where
-    F: FnMut(&RobotBounce<T>, &PathPoint<T>, &PathPoint<T>) -> bool,
-{
-    let start = PathPoint {
-        t_s,
-        state: *state,
-        dwell_left_s: T::zero(),
-    };
-    if opts.bounce != BounceSearch::Behind {
-        match bounce_ahead(&start, model, opts) {
-            Ok((bounce, first_end, rollout)) => {
-                return follow(bounce, first_end, rollout, model, opts, visit);
-            }
-            Err(e) => {
-                let ahead_only = opts.bounce == BounceSearch::Ahead;
-                if ahead_only || state.pos.y >= T::zero() {
-                    return Err(e);
-                }
-            }
+/// Why no robot-half bounce was found, as a strike error.
+fn no_bounce(e: NoBounce) -> StrikeError {
+    match e {
+        NoBounce::Net => {
+            StrikeError::Infeasible("the ball hits the net before bouncing on the robot's half")
         }
+        NoBounce::EdgeOrFloor => {
+            StrikeError::Infeasible("the ball does not bounce on the robot's half")
+        }
+        NoBounce::NotBehind => {
+            StrikeError::Infeasible("no robot-half bounce found behind the ball")
+        }
+        NoBounce::Model(e) => model_error(e),
+        // The step cap, and any later reason.
+        _ => StrikeError::Infeasible("no robot-half bounce within the rollout's step cap"),
     }
-    let takeoff = bounce_behind(&start, model, opts)?;
-    let dwell = model.bounce.dwell_s;
-    let v = takeoff.state.vel;
-    let bounce = RobotBounce {
-        t_s: takeoff.t_s - dwell,
-        touch: Vec3::new(
-            takeoff.state.pos.x - v.x * dwell,
-            takeoff.state.pos.y - v.y * dwell,
-            model.ball.radius_m,
-        ),
-        after: takeoff.state,
-        found: BounceFound::Behind,
-    };
-    let rollout =
-        Rollout::new(takeoff.state, takeoff.t_s, model, opts.rollout).map_err(model_error)?;
-    let mut rollout = rollout;
-    // The first item is the start itself.
-    let _ = rollout.next();
-    follow_from(bounce, takeoff, rollout, model, opts, visit)
-}
-
-type Ahead<T> = (RobotBounce<T>, PathPoint<T>, Rollout<T>);
-
-/// Rolls forward to the robot-half bounce: the bounce, the end of its step, the rollout.
-fn bounce_ahead<T: Real>(
-    start: &PathPoint<T>,
-    model: &BallModel<T>,
-    opts: &CandidateOptions<T>,
-) -> Result<Ahead<T>, StrikeError> {
-    let mut rollout =
-        Rollout::new(start.state, start.t_s, model, opts.rollout).map_err(model_error)?;
-    let dwell = model.bounce.dwell_s;
-    // Bounded by the rollout's step cap.
-    while let Some(sample) = rollout.next() {
-        match sample.event {
-            Some(Event::Bounce { t_s, before, after }) if before.pos.y < T::zero() => {
-                let bounce = RobotBounce {
-                    t_s,
-                    touch: before.pos,
-                    after,
-                    found: BounceFound::Ahead,
-                };
-                let end = PathPoint {
-                    t_s: sample.t_s,
-                    state: sample.state,
-                    dwell_left_s: (t_s + dwell - sample.t_s).max(T::zero()),
-                };
-                return Ok((bounce, end, rollout));
-            }
-            Some(Event::Net) => {
-                return Err(StrikeError::Infeasible(
-                    "the ball hits the net before bouncing on the robot's half",
-                ));
-            }
-            Some(Event::Edge) | Some(Event::Floor) => {
-                return Err(StrikeError::Infeasible(
-                    "the ball does not bounce on the robot's half",
-                ));
-            }
-            Some(Event::StepLimit) => {
-                return Err(StrikeError::Infeasible(
-                    "no robot-half bounce within the rollout's step cap",
-                ));
-            }
-            _ => {}
-        }
-    }
-    Err(StrikeError::Infeasible(
-        "no robot-half bounce within the rollout's step cap",
-    ))
-}
-
-fn follow<T: Real, F>(
-    bounce: RobotBounce<T>,
-    first_end: PathPoint<T>,
-    rollout: Rollout<T>,
-    model: &BallModel<T>,
-    opts: &CandidateOptions<T>,
-    visit: &mut F,
-) -> Result<(RobotBounce<T>, PathEnd), StrikeError>
-where
-    F: FnMut(&RobotBounce<T>, &PathPoint<T>, &PathPoint<T>) -> bool,
-{
-    let touch = PathPoint {
-        t_s: bounce.t_s,
-        state: bounce.after,
-        dwell_left_s: model.bounce.dwell_s,
-    };
-    if visit(&bounce, &touch, &first_end) {
-        return Ok((bounce, PathEnd::Complete));
-    }
-    follow_from(bounce, first_end, rollout, model, opts, visit)
-}
-
-fn follow_from<T: Real, F>(
-    bounce: RobotBounce<T>,
-    mut base: PathPoint<T>,
-    rollout: Rollout<T>,
-    model: &BallModel<T>,
-    opts: &CandidateOptions<T>,
-    visit: &mut F,
-) -> Result<(RobotBounce<T>, PathEnd), StrikeError>
-where
-    F: FnMut(&RobotBounce<T>, &PathPoint<T>, &PathPoint<T>) -> bool,
-{
-    let dwell_end = bounce.t_s + model.bounce.dwell_s;
-    let y_end_t = robot_y_to_table(opts.end_y_robot_m);
-    let t_end = bounce.t_s + opts.horizon_s;
-    // Bounded by the rollout's step cap.
-    for sample in rollout {
-        let end = PathPoint {
-            t_s: sample.t_s,
-            state: sample.state,
-            dwell_left_s: (dwell_end - sample.t_s).max(T::zero()),
-        };
-        match sample.event {
-            Some(Event::Bounce { t_s, before, .. }) => {
-                // The flight up to the second touch is valid: visit it, then end.
-                let touch = PathPoint {
-                    t_s,
-                    state: before,
-                    dwell_left_s: (dwell_end - t_s).max(T::zero()),
-                };
-                if touch.t_s > base.t_s && visit(&bounce, &base, &touch) {
-                    return Ok((bounce, PathEnd::Complete));
-                }
-                return Ok((bounce, PathEnd::SecondBounce));
-            }
-            Some(Event::Net) => return Ok((bounce, PathEnd::Net)),
-            Some(Event::Edge) => return Ok((bounce, PathEnd::Edge)),
-            Some(Event::StepLimit) => return Ok((bounce, PathEnd::StepLimit)),
-            Some(Event::Floor) => {
-                if visit(&bounce, &base, &end) {
-                    return Ok((bounce, PathEnd::Complete));
-                }
-                return Ok((bounce, PathEnd::Floor));
-            }
-            None => {}
-        }
-        if visit(&bounce, &base, &end) {
-            return Ok((bounce, PathEnd::Complete));
-        }
-        if end.state.pos.y < y_end_t {
-            return Ok((bounce, PathEnd::BehindRobot));
-        }
-        if end.t_s > t_end {
-            return Ok((bounce, PathEnd::Horizon));
-        }
-        base = end;
-    }
-    Ok((bounce, PathEnd::StepLimit))
-}
-
-/// Integrates backwards from `start` to the table top (the bounce's take-off point).
-fn bounce_behind<T: Real>(
-    start: &PathPoint<T>,
-    model: &BallModel<T>,
-    opts: &CandidateOptions<T>,
-) -> Result<PathPoint<T>, StrikeError> {
-    let r = model.ball.radius_m;
-    let dt = opts.rollout.dt_s;
-    let no_bounce = StrikeError::Infeasible("no robot-half bounce found behind the ball");
-    let mut p = *start;
-    // z(τ) backwards: the level r − z is < 0 above the table and reaches 0 at the take-off.
-    let level = Level {
-        c: -Vec3::z(),
-        target: -r,
-    };
-    let back = |p: &PathPoint<T>, h: T| -> PathPoint<T> {
-        PathPoint {
-            t_s: p.t_s - h,
-            state: rk4_step(&p.state, -h, &model.ball),
-            dwell_left_s: T::zero(),
-        }
-    };
-    let max = opts.rollout.max_steps;
-    let mut hit = None;
-    if level.value(&p) >= T::zero() {
-        hit = Some(p);
-    } else {
-        for _ in 0..max {
-            let q = back(&p, dt);
-            if level.value(&q) >= T::zero() {
-                hit = Some(locate_back(&p, dt, &level, &back));
-                break;
-            }
-            p = q;
-        }
-    }
-    let Some(takeoff) = hit else {
-        return Err(no_bounce);
-    };
-    let s = takeoff.state;
-    if !(s.pos.y < T::zero() && model.table.over_top(s.pos.x, s.pos.y) && s.vel.z > T::zero()) {
-        return Err(no_bounce);
-    }
-    let mut takeoff = takeoff;
-    takeoff.state.pos.z = r;
-    Ok(takeoff)
-}
-
-/// [`locate`] for the backward flight (no dwell): τ ∈ [0, h] back from `p0`.
-fn locate_back<T: Real, B>(p0: &PathPoint<T>, h: T, level: &Level<T>, back: &B) -> PathPoint<T>
-where
-    B: Fn(&PathPoint<T>, T) -> PathPoint<T>,
-{
-    let g0 = level.value(p0);
-    let p1 = back(p0, h);
-    let g1 = level.value(&p1);
-    let (mut lo, mut hi) = (T::zero(), h);
-    let tol_t = T::default_epsilon() * lit::<T>(4.0) * (T::one() + h);
-    let mut tau = if g1 > g0 { h * (-g0 / (g1 - g0)) } else { h };
-    let mut best = p1;
-    for _ in 0..LOCATE_ITERATIONS {
-        if !(tau > lo && tau < hi) {
-            tau = (lo + hi) * lit::<T>(0.5);
-        }
-        let p = back(p0, tau);
-        let g = level.value(&p);
-        best = p;
-        if g < T::zero() {
-            lo = tau;
-        } else {
-            hi = tau;
-        }
-        if hi - lo <= tol_t {
-            break;
-        }
-        // Backwards, d(pos)/dτ = −v, so dg/dτ = −c·v.
-        let rate = -level.c.dot(&p.state.vel);
-        if rate.abs() > T::default_epsilon() {
-            let step = g / rate;
-            if step.abs() <= tol_t {
-                break;
-            }
-            tau -= step;
-        } else {
-            tau = (lo + hi) * lit::<T>(0.5);
-        }
-    }
-    best
 }
 
 /// A ball-model error as a strike error.
@@ -919,6 +434,7 @@ pub(crate) fn model_error(e: ModelError) -> StrikeError {
 mod tests {
     use super::*;
     use crate::math::to_f64;
+    use crate::predict::BounceFound;
 
     fn v3<T: Real>(x: f64, y: f64, z: f64) -> Vec3<T> {
         Vec3::new(lit(x), lit(y), lit(z))

@@ -22,9 +22,11 @@ pub mod racket;
 pub mod strategy;
 
 pub use candidates::{
-    BounceFound, BounceSearch, Candidate, CandidateList, CandidateOptions, Candidates,
-    MAX_CANDIDATES, PathEnd, PathPoint, RobotBounce, post_bounce_candidates,
+    Candidate, CandidateList, CandidateOptions, Candidates, MAX_CANDIDATES, post_bounce_candidates,
 };
+// The path's bounce and ends come from `predict`; re-exported where the strike options
+// name them.
+pub use crate::predict::{BounceFound, BounceSearch, PathEnd, RobotBounce};
 pub use error::StrikeError;
 pub use fuzzy::{fuzzy_decide, fuzzy_decide_fixed};
 pub use outgoing::{

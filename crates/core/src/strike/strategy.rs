@@ -17,8 +17,7 @@
 //! fuzzy strategy then moves on to the next point, the plane strategies report it.
 
 use super::candidates::{
-    Candidate, CandidateList, CandidateOptions, Crossing, MAX_CANDIDATES, PathEnd, RobotBounce,
-    points_along, scan_path,
+    Candidate, CandidateList, CandidateOptions, MAX_CANDIDATES, points_along, scan_path,
 };
 use super::error::{StrikeError, check_finite, check_finite3};
 use super::fuzzy::fuzzy_decide;
@@ -31,6 +30,7 @@ use crate::ball::{BallModel, BallState, Table};
 use crate::math::{Real, Vec2, Vec3, lit};
 use crate::motion::AxisState;
 use crate::plan::{DEFAULT_HOME, PlanError, StrikeInput, check_strike};
+use crate::predict::{BounceSelector, Direction, PathEnd, Plane, RobotBounce};
 use crate::robot::{AXES, Axis, GantryLimits};
 
 /// The fixed-height plane of Su's comparison (refs 8-9): z = 0.22 m.
@@ -975,10 +975,13 @@ pub fn evaluate_strike<T: Real>(
     check_finite(t_now, "t_now is NaN or infinite")?;
     check_finite3(&state.pos, "ball position is NaN or infinite")?;
     let crossing = match strategy {
-        Strategy::FixedHeight { z_m } => Some(Crossing::RisingHeight(*z_m)),
-        Strategy::VirtualPlane { y_m } => {
-            Some(Crossing::PlaneY(crate::frames::robot_y_to_table(*y_m)))
-        }
+        Strategy::FixedHeight { z_m } => Some(Plane::height_rising_after_own_bounce(*z_m)),
+        // Crossed toward the robot.
+        Strategy::VirtualPlane { y_m } => Some(Plane::Y {
+            y_m: crate::frames::robot_y_to_table(*y_m),
+            direction: Direction::Falling,
+            after: Some(BounceSelector::OwnHalf),
+        }),
         Strategy::Fuzzy(_) => None,
     };
     let (cands, crossing) = scan_path(state, t_now, model, &params.candidates, crossing)?;
