@@ -4,15 +4,25 @@ use super::params::BallParams;
 use super::state::BallState;
 use crate::math::{Real, Vec3, lit};
 
-/// Time derivative of the state: `(v, a, dω/dt)` with
-/// `a = g − (k_d|v| + c_v) v + k_m ω×v` and `dω/dt = −c_w ω`
+/// The flight law, written once for the core (the rollout, the outgoing solver):
+/// `a = g − (k_d|v| + c_v) v + k_m ω×v` at velocity `v` and spin `w`
 /// (DeepMind's MuJoCo ellipsoid fluid model reduced for a sphere, `docs/physics.md`).
 #[inline]
+pub fn acceleration<T: Real>(v: &Vec3<T>, w: &Vec3<T>, p: &BallParams<T>) -> Vec3<T> {
+    let speed = v.norm();
+    p.gravity() - v * (p.drag_per_m * speed + p.stokes_per_s) + w.cross(v) * p.magnus
+}
+
+/// The spin's law: `dω/dt = −c_w ω`.
+#[inline]
+pub fn spin_rate<T: Real>(w: &Vec3<T>, p: &BallParams<T>) -> Vec3<T> {
+    w * (-p.spin_decay_per_s)
+}
+
+/// Time derivative of the state: `(v, a, dω/dt)` ([`acceleration`], [`spin_rate`]).
+#[inline]
 pub fn derivative<T: Real>(s: &BallState<T>, p: &BallParams<T>) -> (Vec3<T>, Vec3<T>, Vec3<T>) {
-    let speed = s.vel.norm();
-    let acc = p.gravity() - s.vel * (p.drag_per_m * speed + p.stokes_per_s)
-        + s.spin.cross(&s.vel) * p.magnus;
-    (s.vel, acc, s.spin * (-p.spin_decay_per_s))
+    (s.vel, acceleration(&s.vel, &s.spin, p), spin_rate(&s.spin, p))
 }
 
 /// One classical Runge–Kutta (RK4) step of length `dt_s`.

@@ -20,7 +20,7 @@ pub mod state;
 
 pub use bounce::table_bounce;
 pub use error::ModelError;
-pub use flight::{derivative, rk4_step};
+pub use flight::{acceleration, derivative, rk4_step, spin_rate};
 pub use params::{BallModel, BallParams, BounceParams, Table};
 pub use rollout::{Event, Rollout, RolloutOptions, Sample};
 pub use state::BallState;

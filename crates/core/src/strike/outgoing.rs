@@ -17,8 +17,12 @@
 //! z = ball radius. The net is a plane of constant y ([`NetSpec`], default: table frame T).
 
 use super::error::{StrikeError, check_finite, check_finite3, check_positive};
-use crate::math::{Real, Vec2, Vec3, lit};
+use crate::ball::{BallParams, acceleration, spin_rate};
+use crate::math::{Real, Vec2, Vec3, hermite_root, lit};
 use nalgebra::{Matrix3, SMatrix, SVector};
+
+/// Iteration cap of the Hermite start of a landing or net crossing inside a step.
+const HERMITE_ITERATIONS: u32 = 8;
 
 /// The flight model of the shot:
 /// `a = −g ẑ − (k_d|v| + c_v) v + k_m ω×v`, `dω/dt = −c_w ω`.
@@ -65,7 +69,7 @@ impl<T: Real> ShotPhysics<T> {
     }
 
     /// The full flight model of the ball module's parameters.
-    pub fn from_ball(p: &crate::ball::BallParams<T>) -> Self {
+    pub fn from_ball(p: &BallParams<T>) -> Self {
         Self {
             drag_per_m: p.drag_per_m,
             stokes_per_s: p.stokes_per_s,
@@ -101,13 +105,25 @@ impl<T: Real> ShotPhysics<T> {
         Ok(())
     }
 
-    /// The acceleration at velocity `v` and spin `w`, m/s².
+    /// The coefficients as the ball module's parameters (the mass is not in the law).
+    #[inline]
+    fn law(&self) -> BallParams<T> {
+        BallParams {
+            mass_kg: T::one(),
+            radius_m: self.ball_radius_m,
+            gravity_m_s2: self.gravity_m_s2,
+            drag_per_m: self.drag_per_m,
+            stokes_per_s: self.stokes_per_s,
+            magnus: self.magnus,
+            spin_decay_per_s: self.spin_decay_per_s,
+        }
+    }
+
+    /// The acceleration at velocity `v` and spin `w`, m/s²: the flight law of
+    /// [`crate::ball::acceleration`].
     #[inline]
     pub fn accel(&self, v: &Vec3<T>, w: &Vec3<T>) -> Vec3<T> {
-        let speed = v.norm();
-        w.cross(v) * self.magnus
-            - v * (self.drag_per_m * speed + self.stokes_per_s)
-            - Vec3::z() * self.gravity_m_s2
+        acceleration(v, w, &self.law())
     }
 
     /// ∂a/∂v = −(k_d|v| + c_v) I − k_d v vᵀ/|v| + k_m [ω]×.
@@ -686,7 +702,7 @@ impl<T: Real> Flow<T> {
         Self {
             p: self.v,
             v: phys.accel(&self.v, &self.w),
-            w: self.w * (-phys.spin_decay_per_s),
+            w: spin_rate(&self.w, &phys.law()),
             dp,
             dv,
         }
@@ -735,64 +751,6 @@ impl<T: Real> Flow<T> {
     }
 }
 
-/// The fraction θ ∈ [0, 1] of a step where the cubic Hermite through (x0, h·ẋ0) and
-/// (x1, h·ẋ1) equals `target` (x0 and x1 on either side of it).
-fn hermite_root<T: Real>(x0: T, d0: T, x1: T, d1: T, target: T) -> T {
-    let one = T::one();
-    let two = lit::<T>(2.0);
-    let three = lit::<T>(3.0);
-    let f = |s: T| {
-        let s2 = s * s;
-        let s3 = s2 * s;
-        (two * s3 - three * s2 + one) * x0
-            + (s3 - two * s2 + s) * d0
-            + (three * s2 - two * s3) * x1
-            + (s3 - s2) * d1
-            - target
-    };
-    let df = |s: T| {
-        let s2 = s * s;
-        (lit::<T>(6.0) * s2 - lit::<T>(6.0) * s) * x0
-            + (three * s2 - lit::<T>(4.0) * s + one) * d0
-            + (lit::<T>(6.0) * s - lit::<T>(6.0) * s2) * x1
-            + (three * s2 - two * s) * d1
-    };
-    let (mut lo, mut hi) = (T::zero(), one);
-    let rising = f(hi) > f(lo);
-    let den = x1 - x0;
-    let mut s = if den != T::zero() {
-        ((target - x0) / den).clamp(T::zero(), one)
-    } else {
-        lit(0.5)
-    };
-    for _ in 0..40 {
-        let fs = f(s);
-        if fs == T::zero() {
-            break;
-        }
-        if (fs > T::zero()) == rising {
-            hi = s
-        } else {
-            lo = s
-        }
-        if hi - lo <= T::default_epsilon() * lit::<T>(4.0) {
-            break;
-        }
-        let slope = df(s);
-        let next = if slope != T::zero() {
-            s - fs / slope
-        } else {
-            lo - one
-        };
-        s = if next > lo && next < hi {
-            next
-        } else {
-            (lo + hi) * lit::<T>(0.5)
-        };
-    }
-    s
-}
-
 /// Integrates from the hit to the first descending crossing of z = ball radius.
 fn fly<T: Real, const SENS: bool>(
     p0: &Vec3<T>,
@@ -814,14 +772,20 @@ fn fly<T: Real, const SENS: bool>(
         }
         let lands = s.p.z > r && next.p.z <= r;
         let theta_land = if lands {
-            hermite_root(s.p.z, s.v.z * dt, next.p.z, next.v.z * dt, r)
+            hermite_root(
+                s.p.z - r,
+                next.p.z - r,
+                s.v.z * dt,
+                next.v.z * dt,
+                HERMITE_ITERATIONS,
+            )
         } else {
             T::one()
         };
         if let (Some(net), None) = (&opts.net, net_clearance) {
             let (a, b) = (s.p.y - net.plane_y_m, next.p.y - net.plane_y_m);
             if (a < T::zero()) != (b < T::zero()) || b == T::zero() {
-                let th = hermite_root(s.p.y, s.v.y * dt, next.p.y, next.v.y * dt, net.plane_y_m);
+                let th = hermite_root(a, b, s.v.y * dt, next.v.y * dt, HERMITE_ITERATIONS);
                 if th <= theta_land {
                     let at = s.rk4::<false>(th * dt, phys);
                     net_clearance = Some(at.p.z - (net.top_z_m + r + net.margin_m));
