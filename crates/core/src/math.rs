@@ -41,12 +41,13 @@ pub fn finite3<T: Real>(v: &Vec3<T>) -> bool {
     v.x.is_finite() && v.y.is_finite() && v.z.is_finite()
 }
 
-/// The root s ∈ [0, 1] of the cubic Hermite interpolant through (0, g0) and (1, g1) with
-/// end slopes d0, d1 (per unit of s; g0 and g1 on either side of 0): Newton from the secant
-/// root, kept in [0, 1], at most `max_iterations` iterations. The one cubic-Hermite root of
-/// the core: the rollout's table touch, the crossing search of `predict`, the landing and
-/// net crossings of the outgoing solver.
-pub fn hermite_root<T: Real>(g0: T, g1: T, d0: T, d1: T, max_iterations: u32) -> T {
+/// The root s ∈ [0, 1] of `x(s) = target`, `x` the cubic Hermite interpolant through
+/// (0, x0) and (1, x1) with end slopes d0, d1 (per unit of s; x0 and x1 on either side of
+/// the target): Newton from the secant root, kept in [0, 1], at most `max_iterations`
+/// iterations. The one cubic-Hermite root of the core: the rollout's table touch, the
+/// crossing search of `predict`, the landing and net crossings of the outgoing solver.
+pub fn hermite_root<T: Real>(x0: T, x1: T, d0: T, d1: T, target: T, max_iterations: u32) -> T {
+    let (g0, g1) = (x0 - target, x1 - target);
     let (two, three) = (lit::<T>(2.0), lit::<T>(3.0));
     // g(s) = g0 + d0 s + c2 s² + c3 s³
     let c2 = three * (g1 - g0) - two * d0 - d1;

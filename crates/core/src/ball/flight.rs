@@ -22,7 +22,11 @@ pub fn spin_rate<T: Real>(w: &Vec3<T>, p: &BallParams<T>) -> Vec3<T> {
 /// Time derivative of the state: `(v, a, dω/dt)` ([`acceleration`], [`spin_rate`]).
 #[inline]
 pub fn derivative<T: Real>(s: &BallState<T>, p: &BallParams<T>) -> (Vec3<T>, Vec3<T>, Vec3<T>) {
-    (s.vel, acceleration(&s.vel, &s.spin, p), spin_rate(&s.spin, p))
+    (
+        s.vel,
+        acceleration(&s.vel, &s.spin, p),
+        spin_rate(&s.spin, p),
+    )
 }
 
 /// One classical Runge–Kutta (RK4) step of length `dt_s`.

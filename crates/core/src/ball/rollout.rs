@@ -203,7 +203,9 @@ impl<T: Real> Rollout<T> {
         }
         let crosses_top = s0.pos.z > r && s1.pos.z <= r;
         if crosses_top {
-            let tau = touch_fraction(&s0, &s1, h, r);
+            // The touch: z = r on the cubic Hermite of z over the step.
+            let (dz0, dz1) = (s0.vel.z * h, s1.vel.z * h);
+            let tau = hermite_root(s0.pos.z, s1.pos.z, dz0, dz1, r, TOUCH_ITERATIONS);
             let hc = tau * h;
             let at_touch = rk4_step(&s0, hc, &m.ball);
             if m.table.over_top(at_touch.pos.x, at_touch.pos.y) {
@@ -333,18 +335,6 @@ impl<T: Real> Iterator for Rollout<T> {
             event,
         })
     }
-}
-
-/// Fraction τ ∈ [0, 1] of the step at which the centre reaches z = `z_touch`, from the cubic
-/// Hermite interpolant of z through the step's end points and vertical velocities.
-fn touch_fraction<T: Real>(a: &BallState<T>, b: &BallState<T>, h: T, z_touch: T) -> T {
-    hermite_root(
-        a.pos.z - z_touch,
-        b.pos.z - z_touch,
-        a.vel.z * h,
-        b.vel.z * h,
-        TOUCH_ITERATIONS,
-    )
 }
 
 /// The centre at fraction τ of the step `a → b` of length `h`, from the cubic Hermite

@@ -2,7 +2,7 @@
 
 use super::error::PredictError;
 use super::options::{PredictOptions, start};
-use super::search::{FlightPoint, Level, Refine, locate_back};
+use super::search::{FlightPoint, Level, Refine, Way, locate};
 use crate::ball::{BallModel, BallState, Event, Rollout, RolloutOptions, Sample};
 use crate::math::{Real, Vec3};
 
@@ -190,7 +190,8 @@ pub(crate) fn bounce_behind<T: Real>(
         for _ in 0..opts.max_steps {
             let q = p.back(dt, model);
             if level.value(&q) >= T::zero() {
-                hit = Some(locate_back(&p, &q, dt, &level, model, Refine::exact()).point);
+                let found = locate(&p, &q, dt, &level, model, Refine::exact(), Way::Backward);
+                hit = Some(found.point);
                 break;
             }
             p = q;

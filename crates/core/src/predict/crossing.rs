@@ -10,7 +10,7 @@
 use super::bounce::BounceSelector;
 use super::error::PredictError;
 use super::options::{PredictOptions, start};
-use super::search::{FlightPoint, Level, Refine, locate};
+use super::search::{FlightPoint, Level, Refine, Way, locate};
 use crate::ball::{BallModel, BallState, Event};
 use crate::math::{Real, Vec3};
 
@@ -280,7 +280,8 @@ pub fn predict_crossing<T: Real>(
                 } else {
                     plane.level().flipped()
                 };
-                let found = locate(&seg, &end, &level, model, refine);
+                let h = end.t_s - seg.t_s;
+                let found = locate(&seg, &end, h, &level, model, refine, Way::Forward);
                 let (t_c, st) = (found.point.t_s, found.point.state);
                 let status = if found.converged {
                     RefineStatus::Converged

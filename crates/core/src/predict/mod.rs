@@ -34,4 +34,4 @@ pub use path::{
     NoBounce, PathAfterBounce, PathEnd, Walk, fill_path_after_bounce, path_after_bounce,
     walk_after_bounce,
 };
-pub use search::{FlightPoint, LOCATE_ITERATIONS, Level, Located, Refine, locate, locate_back};
+pub use search::{FlightPoint, LOCATE_ITERATIONS, Level, Located, Refine, Way, locate};

@@ -136,39 +136,19 @@ pub struct Located<T: Real> {
     pub converged: bool,
 }
 
-/// Which way the search runs from `p0`.
-#[derive(Clone, Copy)]
-enum Way {
+/// Which way the flight is searched from the step's start.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Way {
+    /// Forward in time: `p1 = p0.advance(h)`.
     Forward,
+    /// Backward in time (a flight integrated back to its take-off): `p1 = p0.back(h)`.
     Backward,
 }
 
-/// The point of the step `p0 → p1` (`p1 = p0.advance(p1.t_s − p0.t_s)`) where `level`
-/// reaches 0, given `level(p0) < 0 ≤ level(p1)` (returns `p0` when `level(p0) ≥ 0`, `p1`
-/// when `level(p1) ≤ 0`).
+/// The point of the step `p0 → p1` (`h` long, run the `way`) where `level` reaches 0, given
+/// `level(p0) < 0 ≤ level(p1)` (returns `p0` when `level(p0) ≥ 0`, `p1` when
+/// `level(p1) ≤ 0`).
 pub fn locate<T: Real>(
-    p0: &FlightPoint<T>,
-    p1: &FlightPoint<T>,
-    level: &Level<T>,
-    model: &BallModel<T>,
-    refine: Refine<T>,
-) -> Located<T> {
-    search(p0, p1, p1.t_s - p0.t_s, level, model, refine, Way::Forward)
-}
-
-/// [`locate`] on the backward flight: `p1 = p0.back(h)`, `level(p0) < 0 ≤ level(p1)`.
-pub fn locate_back<T: Real>(
-    p0: &FlightPoint<T>,
-    p1: &FlightPoint<T>,
-    h: T,
-    level: &Level<T>,
-    model: &BallModel<T>,
-    refine: Refine<T>,
-) -> Located<T> {
-    search(p0, p1, h, level, model, refine, Way::Backward)
-}
-
-fn search<T: Real>(
     p0: &FlightPoint<T>,
     p1: &FlightPoint<T>,
     h: T,
@@ -208,7 +188,14 @@ fn search<T: Real>(
         // Sliding then flying: not smooth, start from the secant.
         h * (-g0 / (g1 - g0))
     } else {
-        h * hermite_root(g0, g1, rate(p0) * h, rate(p1) * h, HERMITE_ITERATIONS)
+        h * hermite_root(
+            g0,
+            g1,
+            rate(p0) * h,
+            rate(p1) * h,
+            T::zero(),
+            HERMITE_ITERATIONS,
+        )
     };
     let mut best = *p1;
     for it in 1..=refine.max_iterations {

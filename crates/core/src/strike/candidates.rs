@@ -18,7 +18,7 @@ use crate::ball::{BallModel, BallState, ModelError, RolloutOptions};
 use crate::frames::{robot_y_to_table, table_to_robot};
 use crate::math::{Real, Vec3, lit};
 use crate::predict::{
-    BounceSearch, FlightPoint, Level, NoBounce, PathEnd, Plane, Refine, RobotBounce, Walk, locate,
+    BounceSearch, FlightPoint, Level, NoBounce, PathEnd, Plane, Refine, RobotBounce, Walk, Way,
     walk_after_bounce,
 };
 
@@ -310,7 +310,7 @@ pub(crate) fn scan_path<T: Real>(
             if level.value(p1) < T::zero() {
                 break;
             }
-            let at = locate(p0, p1, &level, model, Refine::exact()).point;
+            let at = locate(p0, p1, &level, model);
             if list.push(Candidate::from_point(&at, along_m)).is_err() {
                 next_k = opts.count;
                 break;
@@ -330,7 +330,7 @@ pub(crate) fn scan_path<T: Real>(
                     }
                 }));
             } else if g0 < T::zero() && level.value(p1) >= T::zero() {
-                let at = locate(p0, p1, &level, model, Refine::exact()).point;
+                let at = locate(p0, p1, &level, model);
                 let along = y_ref - at.state.pos.y;
                 found = Some(Ok(Candidate::from_point(&at, along)));
             }
@@ -389,7 +389,7 @@ pub(crate) fn points_along<T: Real>(
             if level.value(&p1) < T::zero() {
                 break;
             }
-            let at = locate(&p0, &p1, &level, model, Refine::exact()).point;
+            let at = locate(&p0, &p1, &level, model);
             if out.push(Candidate::from_point(&at, along)).is_err() {
                 return n;
             }
@@ -399,6 +399,17 @@ pub(crate) fn points_along<T: Real>(
         p0 = p1;
     }
     n
+}
+
+/// The exact point of the stretch `p0 → p1` where `level` reaches 0 (forward).
+fn locate<T: Real>(
+    p0: &FlightPoint<T>,
+    p1: &FlightPoint<T>,
+    level: &Level<T>,
+    model: &BallModel<T>,
+) -> FlightPoint<T> {
+    let h = p1.t_s - p0.t_s;
+    crate::predict::locate(p0, p1, h, level, model, Refine::exact(), Way::Forward).point
 }
 
 /// Why no robot-half bounce was found, as a strike error.
@@ -454,6 +465,15 @@ mod tests {
         BallState::new(v3(0.1, -0.3, 0.30), v3(0.2, -3.0, -1.0), Vec3::zeros())
     }
 
+    /// A ball from the opponent's side with spin, before both bounces (frame T).
+    fn topspin() -> BallState<f64> {
+        BallState::new(
+            v3(0.1, 1.2, 0.3),
+            v3(-0.3, -5.0, 1.2),
+            v3(-20.0, 5.0, -10.0),
+        )
+    }
+
     fn candidates_sit_exactly_at_their_along_distance<T: Real>(tol_m: f64, tol_s: f64) {
         let model = vacuum::<T>();
         let opts = CandidateOptions::<T>::su_paper();
@@ -498,11 +518,7 @@ mod tests {
     #[test]
     fn the_bounce_is_found_behind_a_ball_that_has_bounced() {
         let model = BallModel::<f64>::default();
-        let s0 = BallState::new(
-            v3(0.1, 1.2, 0.3),
-            v3(-0.3, -5.0, 1.2),
-            v3(-20.0, 5.0, -10.0),
-        );
+        let s0 = topspin();
         let opts = CandidateOptions::<f64>::default();
         let ahead = post_bounce_candidates(&s0, 0.0, &model, &opts).expect("ahead");
         // A state 30 ms after the touch, off the rollout's grid.
@@ -610,11 +626,7 @@ mod tests {
     #[test]
     fn points_along_match_the_candidates() {
         let model = BallModel::<f64>::default();
-        let s0 = BallState::new(
-            v3(0.1, 1.2, 0.3),
-            v3(-0.3, -5.0, 1.2),
-            v3(-20.0, 5.0, -10.0),
-        );
+        let s0 = topspin();
         let opts = CandidateOptions::<f64>::default();
         let c = post_bounce_candidates(&s0, 0.0, &model, &opts).expect("path");
         let (a, b) = (c.list.get(2).expect("c2"), c.list.get(4).expect("c4"));

@@ -772,20 +772,16 @@ fn fly<T: Real, const SENS: bool>(
         }
         let lands = s.p.z > r && next.p.z <= r;
         let theta_land = if lands {
-            hermite_root(
-                s.p.z - r,
-                next.p.z - r,
-                s.v.z * dt,
-                next.v.z * dt,
-                HERMITE_ITERATIONS,
-            )
+            let (dz0, dz1) = (s.v.z * dt, next.v.z * dt);
+            hermite_root(s.p.z, next.p.z, dz0, dz1, r, HERMITE_ITERATIONS)
         } else {
             T::one()
         };
         if let (Some(net), None) = (&opts.net, net_clearance) {
             let (a, b) = (s.p.y - net.plane_y_m, next.p.y - net.plane_y_m);
             if (a < T::zero()) != (b < T::zero()) || b == T::zero() {
-                let th = hermite_root(a, b, s.v.y * dt, next.v.y * dt, HERMITE_ITERATIONS);
+                let (dy0, dy1) = (s.v.y * dt, next.v.y * dt);
+                let th = hermite_root(a, b, dy0, dy1, T::zero(), HERMITE_ITERATIONS);
                 if th <= theta_land {
                     let at = s.rk4::<false>(th * dt, phys);
                     net_clearance = Some(at.p.z - (net.top_z_m + r + net.margin_m));
