@@ -16,10 +16,15 @@
 
 pub mod candidates;
 pub mod error;
+pub mod feasibility;
 pub mod fuzzy;
 pub mod outgoing;
 pub mod racket;
+pub mod region;
+pub mod request;
 pub mod strategy;
+pub mod su_select;
+pub mod tables;
 
 pub use candidates::{
     Candidate, CandidateList, CandidateOptions, Candidates, MAX_CANDIDATES, post_bounce_candidates,
@@ -28,6 +33,7 @@ pub use candidates::{
 // name them.
 pub use crate::predict::{BounceFound, BounceSearch, PathEnd, RobotBounce};
 pub use error::StrikeError;
+pub use feasibility::min_time_from_rest;
 pub use fuzzy::{fuzzy_decide, fuzzy_decide_fixed};
 pub use outgoing::{
     ExactOptions, ExactShot, FlightOptions, Landing, NetSpec, PaperOptions, PaperShot, ShotPhysics,
@@ -37,10 +43,17 @@ pub use racket::{
     MPI_RACKET_RESTITUTION, PaddleLimits, PaddleMotion, PaddleState, RacketParams, racket_for,
     racket_hit,
 };
+pub use region::{
+    EnergyReading, OptimalRegion, RegionPenalty, RegionScore, TABLE_LENGTH_M, energy_criteria,
+    region_penalty,
+};
+pub use request::{LandingTarget, OutgoingMethod, ReachCheck, Robot, SelectParams};
 pub use strategy::{
-    CandidateRow, CandidateTable, DEFAULT_STRIKE_HEIGHT_M, EnergyReading, FuzzyParams,
-    LandingTarget, MAX_STAGE2, OptimalRegion, OutgoingMethod, ReachCheck, RegionPenalty,
-    RegionScore, Robot, Rows, SelectParams, Stage2Row, Stage2Table, Strategy, StrategyKind, Strike,
-    StrikeChoice, StrikeEvaluation, StrikeSource, StrikeTables, energy_criteria, evaluate_strike,
-    min_time_from_rest, region_penalty, select_strike, stage2_weights,
+    DEFAULT_STRIKE_HEIGHT_M, Strategy, StrategyKind, StrikeChoice, StrikeEvaluation,
+    evaluate_strike, select_strike,
+};
+pub use su_select::{FuzzyParams, stage2_weights};
+pub use tables::{
+    CandidateRow, CandidateTable, MAX_STAGE2, Rows, Stage2Row, Stage2Table, Strike, StrikeSource,
+    StrikeTables,
 };

@@ -1,0 +1,240 @@
+//! "Can the robot get there in time within its limits": the checks a strike point goes
+//! through (time left, travel box, per-axis time bound, outgoing velocity, paddle state,
+//! joint limits, the reach check) and the refusal that got furthest.
+
+use super::candidates::Candidate;
+use super::error::StrikeError;
+use super::outgoing::{ShotPhysics, ShotRequest, outgoing_velocity_exact, outgoing_velocity_paper};
+use super::racket::racket_for;
+use super::region::{RegionPenalty, RegionScore};
+use super::request::{LandingTarget, OutgoingMethod, ReachCheck, Robot, SelectParams};
+use super::tables::{Strike, StrikeSource};
+
+use crate::ball::BallModel;
+use crate::math::{Real, Vec3, lit};
+use crate::plan::{PlanError, StrikeInput, check_strike};
+use crate::robot::Axis;
+
+/// The least time to move an axis by `d` from rest with `|v| ≤ v_max`, `|a| ≤ a_max`,
+/// arriving with any velocity: `sqrt(2|d|/a)` while `|d| ≤ v²/(2a)`, else
+/// `|d|/v + v/(2a)`. A necessary condition (a lower bound on any real move from rest).
+pub fn min_time_from_rest<T: Real>(d: T, v_max: T, a_max: T) -> T {
+    let d = d.abs();
+    let two = lit::<T>(2.0);
+    let d_acc = v_max * v_max / (two * a_max);
+    if d <= d_acc {
+        (two * d / a_max).sqrt()
+    } else {
+        d / v_max + v_max / (two * a_max)
+    }
+}
+
+/// A refused point and how far it got through the checks: 0 its time has passed, 1 travel
+/// box or time bound, 2 outgoing velocity, paddle state or joint limits, 3 the planner.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Refusal {
+    depth: u8,
+    pub(crate) err: StrikeError,
+}
+
+impl Refusal {
+    pub(crate) fn at(depth: u8) -> impl Fn(StrikeError) -> Refusal {
+        move |err| Refusal { depth, err }
+    }
+}
+
+/// The refusal reported when no point is feasible: the one that got furthest through the
+/// checks, the first of equals (the points are tried best first).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Deepest(pub(crate) Option<Refusal>);
+
+impl Deepest {
+    pub(crate) fn note(&mut self, r: Refusal) {
+        if self.0.is_none_or(|d| r.depth > d.depth) {
+            self.0 = Some(r);
+        }
+    }
+
+    pub(crate) fn err_or(self, default: StrikeError) -> StrikeError {
+        self.0.map_or(default, |r| r.err)
+    }
+}
+
+/// The shared inputs of the checks.
+pub(crate) struct Ctx<'a, T: Real> {
+    pub(crate) t_now: T,
+    pub(crate) model: &'a BallModel<T>,
+    pub(crate) robot: &'a Robot<T>,
+    pub(crate) target: &'a LandingTarget<T>,
+    pub(crate) params: &'a SelectParams<T>,
+    pub(crate) physics: ShotPhysics<T>,
+    pub(crate) penalty: RegionPenalty,
+}
+
+impl<T: Real> Ctx<'_, T> {
+    pub(crate) fn score(&self, c: &Candidate<T>) -> RegionScore<T> {
+        self.params
+            .region
+            .score(&c.pos_robot_m(), &c.state.vel, self.penalty)
+    }
+
+    /// Time left, travel box and the per-axis time bound of X, Y, Z: (time left, bound).
+    pub(crate) fn check_position(&self, c: &Candidate<T>) -> Result<(T, T), Refusal> {
+        let left = c.t_s - self.t_now;
+        if !left.is_finite() || left <= T::zero() {
+            return Err(Refusal::at(0)(StrikeError::Infeasible(
+                "the strike time has passed",
+            )));
+        }
+        self.check_box_and_time(c, left).map_err(Refusal::at(1))
+    }
+
+    pub(crate) fn check_box_and_time(
+        &self,
+        c: &Candidate<T>,
+        left: T,
+    ) -> Result<(T, T), StrikeError> {
+        let p = c.pos_robot_m();
+        let lim = &self.robot.limits;
+        if !(lim.x().contains(p.x, T::zero())
+            && lim.y().contains(p.y, T::zero())
+            && lim.z().contains(p.z, T::zero()))
+        {
+            return Err(StrikeError::Infeasible(
+                "strike point outside the travel box",
+            ));
+        }
+        let t = self.bound(&[(Axis::X, p.x), (Axis::Y, p.y), (Axis::Z, p.z)]);
+        if t > left {
+            return Err(StrikeError::Infeasible(
+                "the paddle cannot reach the strike point in time",
+            ));
+        }
+        Ok((left, t))
+    }
+
+    pub(crate) fn bound(&self, targets: &[(Axis, T)]) -> T {
+        targets.iter().fold(T::zero(), |acc, (axis, to)| {
+            let lim = self.robot.limits.axis(*axis);
+            let d = *to - self.robot.pos(*axis);
+            acc.max(min_time_from_rest(d, lim.vel_max, lim.acc_max))
+        })
+    }
+
+    /// The desired outgoing velocity at `c`: (velocity, flight time, method used).
+    pub(crate) fn outgoing(
+        &self,
+        c: &Candidate<T>,
+        guess: Option<Vec3<T>>,
+    ) -> Result<(Vec3<T>, T, OutgoingMethod), StrikeError> {
+        let req = ShotRequest::new(
+            c.state.pos,
+            self.target.point_xy_m,
+            self.target.speed_xy_mps,
+        );
+        let paper = || {
+            outgoing_velocity_paper(&req, &self.physics, self.params.paper)
+                .map(|s| (s.velocity, s.flight_time_s, OutgoingMethod::Paper))
+        };
+        match self.params.outgoing {
+            OutgoingMethod::Paper => paper(),
+            OutgoingMethod::Exact => {
+                let opts = match guess {
+                    Some(v) => self.params.exact.with_initial_velocity(Some(v)),
+                    None => self.params.exact,
+                };
+                match outgoing_velocity_exact(&req, &self.physics, opts) {
+                    Ok(s) => Ok((s.velocity, s.landing.flight_time_s, OutgoingMethod::Exact)),
+                    Err(StrikeError::NotConverged(_)) if self.params.fallback_to_paper => paper(),
+                    Err(e) => Err(e),
+                }
+            }
+        }
+    }
+
+    /// Everything but the planner: position checks, outgoing velocity (exact solver started
+    /// from `guess` when given), paddle state, joint limits, the time bound with the wrist
+    /// axes.
+    pub(crate) fn check_full(
+        &self,
+        c: &Candidate<T>,
+        source: StrikeSource,
+        guess: Option<Vec3<T>>,
+    ) -> Result<Strike<T>, Refusal> {
+        let (left, t_xyz) = self.check_position(c)?;
+        self.check_paddle(c, source, guess, left, t_xyz)
+            .map_err(Refusal::at(2))
+    }
+
+    pub(crate) fn check_paddle(
+        &self,
+        c: &Candidate<T>,
+        source: StrikeSource,
+        guess: Option<Vec3<T>>,
+        left: T,
+        t_xyz: T,
+    ) -> Result<Strike<T>, StrikeError> {
+        let (v_out, flight, method) = self.outgoing(c, guess)?;
+        let paddle = racket_for(&c.state.vel, &v_out, &self.params.racket)?;
+        let lim = &self.robot.limits;
+        if !lim.s().contains(paddle.yaw_rad, T::zero()) {
+            return Err(StrikeError::Infeasible("paddle yaw beyond the S travel"));
+        }
+        if !lim.p().contains(paddle.pitch_rad, T::zero()) {
+            return Err(StrikeError::Infeasible("paddle pitch beyond the P travel"));
+        }
+        let v = &paddle.velocity;
+        if v.x.abs() > lim.x().vel_max || v.y.abs() > lim.y().vel_max || v.z.abs() > lim.z().vel_max
+        {
+            return Err(StrikeError::Infeasible(
+                "paddle velocity beyond a rail's speed limit",
+            ));
+        }
+        let t_sp = self.bound(&[(Axis::S, paddle.yaw_rad), (Axis::P, paddle.pitch_rad)]);
+        let min_time = t_xyz.max(t_sp);
+        if min_time > left {
+            return Err(StrikeError::Infeasible(
+                "the paddle cannot reach the strike posture in time",
+            ));
+        }
+        Ok(Strike {
+            source,
+            t_s: c.t_s,
+            time_left_s: left,
+            along_m: c.along_m,
+            ball: c.state,
+            outgoing_velocity: v_out,
+            flight_time_s: flight,
+            outgoing_method: method,
+            paddle,
+            min_time_s: min_time,
+            region: self.score(c),
+        })
+    }
+
+    /// The product strike planner's check on the whole request (when enabled).
+    pub(crate) fn check_planner(&self, s: &Strike<T>) -> Result<(), Refusal> {
+        if self.params.reach == ReachCheck::Bound {
+            return Ok(());
+        }
+        let v = s.paddle.velocity;
+        let input = StrikeInput::new(
+            self.robot.current,
+            s.pose(),
+            [v.x, v.y, v.z, T::zero(), T::zero()],
+            s.time_left_s,
+        )
+        .with_home(self.robot.home);
+        check_strike(&input, &self.robot.limits).map_err(|e| Refusal::at(3)(plan_error(e)))
+    }
+}
+
+pub(crate) fn plan_error(e: PlanError) -> StrikeError {
+    match e {
+        PlanError::TimeInfeasible { .. } => {
+            StrikeError::Infeasible("the strike planner cannot meet the strike time")
+        }
+        PlanError::Infeasible(reason) => StrikeError::Infeasible(reason),
+        _ => StrikeError::InvalidInput("the strike planner refused the request"),
+    }
+}
