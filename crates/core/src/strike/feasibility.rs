@@ -5,7 +5,7 @@
 use super::candidates::Candidate;
 use super::error::StrikeError;
 use super::outgoing::{ShotPhysics, ShotRequest, outgoing_velocity_exact, outgoing_velocity_paper};
-use super::racket::racket_for;
+use super::racket::{PaddleState, racket_for};
 use super::region::{RegionPenalty, RegionScore};
 use super::request::{LandingTarget, OutgoingMethod, ReachCheck, Robot, SelectParams};
 use super::tables::{Strike, StrikeSource};
@@ -13,7 +13,7 @@ use super::tables::{Strike, StrikeSource};
 use crate::ball::BallModel;
 use crate::math::{Real, Vec3, lit};
 use crate::plan::{PlanError, StrikeInput, check_strike};
-use crate::robot::Axis;
+use crate::robot::{Axis, GantryLimits};
 
 /// The least time to move an axis by `d` from rest with `|v| ≤ v_max`, `|a| ≤ a_max`,
 /// arriving with any velocity: `sqrt(2|d|/a)` while `|d| ≤ v²/(2a)`, else
@@ -27,6 +27,28 @@ pub fn min_time_from_rest<T: Real>(d: T, v_max: T, a_max: T) -> T {
     } else {
         d / v_max + v_max / (two * a_max)
     }
+}
+
+/// The paddle state within the gantry's limits: the wrist angles S and P within their
+/// travel, the paddle's velocity within each rail's speed limit. The one paddle check, for
+/// the selection and for the controller's refined paddle.
+pub fn check_paddle_limits<T: Real>(
+    paddle: &PaddleState<T>,
+    lim: &GantryLimits<T>,
+) -> Result<(), StrikeError> {
+    if !lim.s().contains(paddle.yaw_rad, T::zero()) {
+        return Err(StrikeError::Infeasible("paddle yaw beyond the S travel"));
+    }
+    if !lim.p().contains(paddle.pitch_rad, T::zero()) {
+        return Err(StrikeError::Infeasible("paddle pitch beyond the P travel"));
+    }
+    let v = &paddle.velocity;
+    if v.x.abs() > lim.x().vel_max || v.y.abs() > lim.y().vel_max || v.z.abs() > lim.z().vel_max {
+        return Err(StrikeError::Infeasible(
+            "paddle velocity beyond a rail's speed limit",
+        ));
+    }
+    Ok(())
 }
 
 /// A refused point and how far it got through the checks: 0 its time has passed, 1 travel
@@ -176,20 +198,7 @@ impl<T: Real> Ctx<'_, T> {
     ) -> Result<Strike<T>, StrikeError> {
         let (v_out, flight, method) = self.outgoing(c, guess)?;
         let paddle = racket_for(&c.state.vel, &v_out, &self.params.racket)?;
-        let lim = &self.robot.limits;
-        if !lim.s().contains(paddle.yaw_rad, T::zero()) {
-            return Err(StrikeError::Infeasible("paddle yaw beyond the S travel"));
-        }
-        if !lim.p().contains(paddle.pitch_rad, T::zero()) {
-            return Err(StrikeError::Infeasible("paddle pitch beyond the P travel"));
-        }
-        let v = &paddle.velocity;
-        if v.x.abs() > lim.x().vel_max || v.y.abs() > lim.y().vel_max || v.z.abs() > lim.z().vel_max
-        {
-            return Err(StrikeError::Infeasible(
-                "paddle velocity beyond a rail's speed limit",
-            ));
-        }
+        check_paddle_limits(&paddle, &self.robot.limits)?;
         let t_sp = self.bound(&[(Axis::S, paddle.yaw_rad), (Axis::P, paddle.pitch_rad)]);
         let min_time = t_xyz.max(t_sp);
         if min_time > left {

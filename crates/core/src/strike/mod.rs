@@ -33,15 +33,15 @@ pub use candidates::{
 // name them.
 pub use crate::predict::{BounceFound, BounceSearch, PathEnd, RobotBounce};
 pub use error::StrikeError;
-pub use feasibility::min_time_from_rest;
+pub use feasibility::{check_paddle_limits, min_time_from_rest};
 pub use fuzzy::{fuzzy_decide, fuzzy_decide_fixed};
 pub use outgoing::{
     ExactOptions, ExactShot, FlightOptions, Landing, NetSpec, PaperOptions, PaperShot, ShotPhysics,
     ShotRequest, SolveStatus, fly_to_landing, outgoing_velocity_exact, outgoing_velocity_paper,
 };
 pub use racket::{
-    MPI_RACKET_RESTITUTION, PaddleLimits, PaddleMotion, PaddleState, RacketParams, racket_for,
-    racket_hit,
+    MPI_RACKET_RESTITUTION, PaddleLimits, PaddleMotion, PaddleState, RacketParams, SPIN_ITERATIONS,
+    hit_with_spin, racket_for, racket_for_spin, racket_hit,
 };
 pub use region::{
     EnergyReading, OptimalRegion, RegionPenalty, RegionScore, TABLE_LENGTH_M, energy_criteria,
