@@ -1,5 +1,6 @@
 """Type stubs of the Rust extension ``pingpong._core`` (f64)."""
 
+import os
 from collections.abc import Callable, Sequence
 from typing import Literal, Self, final
 
@@ -46,6 +47,7 @@ __all__ = [
     "racket_for",
     "select_strike",
     "run_trials",
+    "load_states",
     "trace_trial",
     "parse_config",
     "load_tracks",
@@ -176,6 +178,8 @@ def select_strike(
 ) -> EvaluationDict: ...
 
 # --- simulator trials (crates/py/src/sim.rs) ---
+
+def load_states(path: str | os.PathLike[str]) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.float64]]: ...
 
 def run_trials(
     states: npt.NDArray[np.float64],

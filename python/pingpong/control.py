@@ -70,9 +70,12 @@ class Controller:
             estop: the e-stop input (latched until :meth:`reset`).
 
         Raises:
-            ValueError: a malformed frame (wrong shape, NaN/inf, captured after ``now_us``).
-            TypeError: non-numeric input.
+            ValueError: a malformed frame (wrong shape, NaN/inf, captured after ``now_us``), or
+                ``now_us`` before the previous tick's.
+            TypeError: non-numeric input, an ``estop`` that is not a bool.
         """
+        if not isinstance(estop, (bool, np.bool_)):
+            raise TypeError(f"estop must be a bool, not {type(estop).__name__}")
         now = _us(now_us, "now_us")
         f: tuple[int, tuple[float, float, float]] | None = None
         if frame is not None:

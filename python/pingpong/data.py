@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
+from pingpong import _core
 from pingpong._validate import FloatArray
 
+#: The fields of a state in the file, after ``id`` (position, velocity, spin; frame T, SI).
 _KEYS = ("pos_x", "pos_y", "pos_z", "vel_x", "vel_y", "vel_z", "w_vel_x", "w_vel_y", "w_vel_z")
 
 
@@ -23,24 +24,17 @@ def default_states_path(name: str = "rallies-1000.json") -> Path:
 
 
 def load_states(path: str | Path) -> tuple[np.ndarray, FloatArray]:
-    """Loads a DeepMind ball-state JSON file.
+    """Loads a DeepMind ball-state JSON file with the simulator's strict loader (the one
+    ``pingpong-sim --states`` uses): every field present and a JSON number (an integer id),
+    no other field, every state in its physical range (``docs/simulator.md``).
 
     Returns:
         ``(ids, states)``: int64 ids (N,) and float64 states (N, 9): position (m),
         velocity (m/s), angular velocity (rad/s), table frame T.
 
     Raises:
-        ValueError: not a list of complete, finite states.
+        OSError: the file cannot be read (missing, not a regular file, over 256 MiB).
+        ValueError: not a list of complete states in range (the message names the state).
     """
-    with open(path, encoding="utf-8") as f:
-        raw = json.load(f)
-    if not isinstance(raw, list) or not raw:
-        raise ValueError(f"{path}: expected a non-empty JSON list of states")
-    try:
-        ids = np.array([int(r["id"]) for r in raw], dtype=np.int64)
-        states = np.array([[float(r[k]) for k in _KEYS] for r in raw], dtype=np.float64)
-    except (KeyError, TypeError, ValueError, OverflowError) as e:  # OverflowError: int(inf)
-        raise ValueError(f"{path}: malformed state: {e}") from e
-    if not np.all(np.isfinite(states)):
-        raise ValueError(f"{path}: non-finite values")
+    ids, states = _core.load_states(Path(path))
     return ids, states

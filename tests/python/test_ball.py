@@ -95,6 +95,32 @@ def test_fuzzed_positions_never_crash(pos: list[float], vy: float) -> None:
     try:
         out = pingpong.simulate_ball(pos, [0.0, vy, 0.0], [0.0, 0.0, 0.0], 0.05)
     except ValueError:
-        assert len(pos) != 3 or not all(math.isfinite(p) for p in pos)
+        assert len(pos) != 3 or not _in_arena(pos)
     else:
-        assert len(pos) == 3 and np.all(np.isfinite(out))
+        assert len(pos) == 3 and _in_arena(pos) and np.all(np.isfinite(out))
+
+
+def _in_arena(p: list[float]) -> bool:
+    """The documented start range (docs/simulator.md, "Ranges of the inputs")."""
+    x, y, z = p
+    if not all(math.isfinite(c) for c in p):
+        return False
+    if abs(x) > 5.0 or abs(y) > 10.0 or z > 5.0 or z < -0.74:
+        return False
+    return not (z < 0.02 and abs(x) <= 0.7625 and abs(y) <= 1.37)
+
+
+@pytest.mark.parametrize(
+    ("position", "velocity", "spin", "needle"),
+    [
+        ([0.0, 1.0, 0.3], [0.0, -1e24, 0.0], [0.0, 0.0, 0.0], "speed above 40 m/s"),
+        ([0.0, 1.0, 0.3], [0.0, -4.0, 0.0], [5e5, 0.0, 0.0], "spin above 1500 rad/s"),
+        ([1e300, 1.0, 0.3], [0.0, -4.0, 0.0], [0.0, 0.0, 0.0], "outside the arena"),
+        ([2.0, 1.0, -0.9], [0.0, -4.0, 0.0], [0.0, 0.0, 0.0], "below the floor"),
+        ([0.0, 0.5, -0.1], [0.0, 0.0, 3.0], [0.0, 0.0, 0.0], "under the table top"),
+    ],
+)
+def test_balls_out_of_range_are_refused(position: list[float], velocity: list[float], spin: list[float], needle: str) -> None:
+    """Issue 15: nonsense is refused with a message naming the range, never rolled out to NaN."""
+    with pytest.raises(ValueError, match=needle):
+        pingpong.simulate_ball(position, velocity, spin, 0.5)

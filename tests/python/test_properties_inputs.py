@@ -561,6 +561,21 @@ def test_load_states_of_bad_files_raises_value_error(tmp_path: Path, doc: str) -
     assert states.shape == (len(ids), 9) and np.all(np.isfinite(states))
 
 
+@pytest.mark.parametrize(
+    ("field", "value", "needle"),
+    [("pos_x", "0.1", "invalid type"), ("pos_y", True, "invalid type"), ("id", 1.9, "invalid type"), ("id", -1, "invalid value"), ("pos_x", 1e300, "outside the arena")],
+)
+def test_load_states_is_the_strict_loader(tmp_path: Path, field: str, value: Any, needle: str) -> None:
+    """Issue 15: strings, booleans and fractional ids are refused, as by pingpong-sim."""
+    state: dict[str, Any] = {"id": 1, **{k: 0.0 for k in data._KEYS}}
+    state.update({"pos_y": 1.0, "pos_z": 0.3, "vel_y": -5.0})
+    state[field] = value
+    p = tmp_path / "states.json"
+    p.write_text(json.dumps([state]))
+    with pytest.raises(ValueError, match=needle):
+        data.load_states(p)
+
+
 def test_default_states_path_errors_are_file_not_found(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(tmp_path)
     with pytest.raises(FileNotFoundError):

@@ -285,8 +285,12 @@ def test_valid_configs_read_back_as_given_on_both_sides(raw: dict[str, dict[str,
 
 @settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(
-    states=st.lists(st.lists(fl(-50.0, 50.0), min_size=9, max_size=9), min_size=1, max_size=5),
-    ids=st.integers(-(2**40), 2**40),
+    states=st.lists(
+        st.tuples(fl(-4.0, 4.0), fl(-9.0, 9.0), fl(0.03, 4.0), *[fl(-20.0, 20.0)] * 3, *[fl(-800.0, 800.0)] * 3).map(list),
+        min_size=1,
+        max_size=5,
+    ),
+    ids=st.integers(0, 2**40),
 )
 def test_load_states_reads_what_was_written(tmp_path: Path, states: list[list[float]], ids: int) -> None:
     p = tmp_path / "s.json"

@@ -144,3 +144,18 @@ def test_bad_frames_raise() -> None:
         pingpong.Controller("nope")  # type: ignore[arg-type]
     # Still usable after the refusals.
     assert c.tick(2000)["phase"] == "waiting"
+
+
+def test_tick_refuses_a_truthy_estop_and_time_going_back() -> None:
+    """Issue 15: "no" is not an e-stop, and ticks are non-decreasing as documented."""
+    c = pingpong.Controller()
+    with pytest.raises(TypeError, match="estop must be a bool"):
+        c.tick(10, None, "no")  # type: ignore[arg-type]
+    assert c.phase != "estop"
+    c.tick(1000)
+    c.tick(1000)
+    with pytest.raises(ValueError, match="non-decreasing"):
+        c.tick(999)
+    c.reset(2000)
+    with pytest.raises(ValueError, match="non-decreasing"):
+        c.tick(1999)

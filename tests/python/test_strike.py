@@ -509,3 +509,15 @@ def test_select_strike_never_returns_nan(x: float, y: float, vx: float, vy: floa
         for a in (s.position, s.ball_velocity, s.outgoing_velocity, s.paddle.normal, s.paddle.velocity):
             assert np.all(np.isfinite(a))
         assert s.time_left_s > 0.0 and s.min_time_s <= s.time_left_s
+
+
+def test_select_strike_refuses_a_time_or_a_ball_out_of_range() -> None:
+    """Issue 15: t_now = 1e15 s quietly picked another strike; now it is refused, as is a ball
+    1e300 m away."""
+    from pingpong.strike import StrikeOptions, select_strike
+
+    ball = ([0.1, 1.2, 0.4], [-0.3, -5.0, 0.8], [-20.0, 0.0, 5.0])
+    with pytest.raises(ValueError, match="t_now must be in"):
+        select_strike(*ball, options=StrikeOptions(t_now=1e15))
+    with pytest.raises(ValueError, match="outside the arena"):
+        select_strike([1e300, 1.2, 0.4], ball[1], ball[2])

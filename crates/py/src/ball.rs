@@ -41,6 +41,8 @@ pub fn simulate_ball<'py>(
     }
     let v = |a: [f64; 3]| Vec3::new(a[0], a[1], a[2]);
     let state = BallState::new(v(position), v(velocity), v(spin));
+    pingpong_sim::states::check_state(&state)
+        .map_err(|why| value_error(format!("the ball: {why}")))?;
     let opts = RolloutOptions::default()
         .with_dt_s(dt_s)
         .with_max_steps(steps as u32);

@@ -73,6 +73,8 @@ fn strike_dict<'py>(py: Python<'py>, s: &StrikeInfo<f64>) -> PyResult<Bound<'py,
 pub struct PyController {
     c: Controller<f64>,
     plan_id: u32,
+    /// The newest tick's (or reset's) time, µs: ticks are non-decreasing.
+    last_now_us: Option<u64>,
 }
 
 #[pymethods]
@@ -85,7 +87,11 @@ impl PyController {
             ..Default::default()
         };
         let c = Controller::new(cfg).map_err(|e| value_error(e.to_string()))?;
-        Ok(Self { c, plan_id: 0 })
+        Ok(Self {
+            c,
+            plan_id: 0,
+            last_now_us: None,
+        })
     }
 
     /// The current phase's name.
@@ -104,6 +110,11 @@ impl PyController {
         frame: Option<(u64, [f64; 3])>,
         estop: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
+        if let Some(last) = self.last_now_us.filter(|last| now_us < *last) {
+            return Err(value_error(format!(
+                "now_us = {now_us} is before the previous tick's {last} us (ticks are non-decreasing)"
+            )));
+        }
         let obs = match frame {
             None => None,
             Some((t_us, [x, y, z])) => {
@@ -119,6 +130,7 @@ impl PyController {
             }
         };
         let cmd = self.c.tick(now_us, obs, estop);
+        self.last_now_us = Some(now_us);
         self.plan_id = cmd.plan_id;
         let flat: Vec<f64> = cmd
             .reference
@@ -155,5 +167,6 @@ impl PyController {
     /// Releases a latched e-stop and forgets the ball.
     fn reset(&mut self, now_us: u64) {
         self.c.reset(now_us);
+        self.last_now_us = Some(now_us);
     }
 }

@@ -28,6 +28,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(strike::racket_for, m)?)?;
     m.add_function(wrap_pyfunction!(strike::select_strike, m)?)?;
     m.add_function(wrap_pyfunction!(sim::run_trials, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::load_states, m)?)?;
     m.add_function(wrap_pyfunction!(config::parse_config, m)?)?;
     m.add_function(wrap_pyfunction!(trace::trace_trial, m)?)?;
     m.add_function(wrap_pyfunction!(tracks::load_tracks, m)?)?;

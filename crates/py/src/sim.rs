@@ -10,7 +10,7 @@ use pingpong_core::control::ControllerConfig;
 use pingpong_core::math::Vec3;
 use pingpong_core::strike::{DEFAULT_STRIKE_HEIGHT_M, Strategy};
 use pingpong_sim::SimConfig;
-use pingpong_sim::states::{MAX_SPEED_M_S, MAX_SPIN_RAD_S, RealState};
+use pingpong_sim::states::{RealState, check_state};
 use pingpong_sim::trial::{Incoming, Summary, TrialRecord, TrialSetup, run_trials_from};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -91,15 +91,7 @@ pub(crate) fn incoming_row(r: &[f64; 9], id: u64, name: &str) -> PyResult<Incomi
         Vec3::new(r[3], r[4], r[5]),
         Vec3::new(r[6], r[7], r[8]),
     );
-    if state.vel.norm() > MAX_SPEED_M_S {
-        return Err(bad("speed above 40 m/s"));
-    }
-    if state.spin.norm() > MAX_SPIN_RAD_S {
-        return Err(bad("spin above 1500 rad/s"));
-    }
-    if state.pos.z < -0.76 {
-        return Err(bad("below the floor (z < -0.76 m)"));
-    }
+    check_state(&state).map_err(bad)?;
     Ok(Incoming::Real(RealState { id, state }))
 }
 
@@ -311,4 +303,41 @@ pub fn run_trials<'py>(
     d.set_item("miss_reason", miss)?;
     d.set_item("error", errors)?;
     Ok(d)
+}
+
+/// The ids (N,) and the states (N, 9) of a state file.
+type IdsAndStates<'py> = (Bound<'py, PyArray1<i64>>, Bound<'py, PyArray2<f64>>);
+
+/// Reads a DeepMind ball-state JSON file with the simulator's strict loader
+/// (`pingpong_sim::states::load_states`): `(ids, states)` with int64 ids (N,) and float64
+/// states (N, 9), position, velocity, spin in frame T. A string, a boolean or a fractional id
+/// is refused, as is every state out of range (`check_state`).
+#[pyfunction]
+pub fn load_states<'py>(py: Python<'py>, path: std::path::PathBuf) -> PyResult<IdsAndStates<'py>> {
+    let states = pingpong_sim::states::load_states(&path).map_err(|e| {
+        let msg = format!("{}: {e}", path.display());
+        match e {
+            pingpong_sim::states::LoadError::Io(_) => pyo3::exceptions::PyOSError::new_err(msg),
+            _ => value_error(msg),
+        }
+    })?;
+    let ids: Vec<i64> = states
+        .iter()
+        .map(|s| {
+            i64::try_from(s.id).map_err(|_| {
+                value_error(format!("{}: state id {} above 2^63", path.display(), s.id))
+            })
+        })
+        .collect::<PyResult<_>>()?;
+    let mut flat = Vec::with_capacity(states.len() * 9);
+    for s in &states {
+        let (p, v, w) = (s.state.pos, s.state.vel, s.state.spin);
+        flat.extend_from_slice(&[p.x, p.y, p.z, v.x, v.y, v.z, w.x, w.y, w.z]);
+    }
+    let arr =
+        Array2::from_shape_vec((states.len(), 9), flat).map_err(|e| value_error(e.to_string()))?;
+    Ok((
+        PyArray1::from_vec(py, ids),
+        PyArray2::from_owned_array(py, arr),
+    ))
 }

@@ -224,6 +224,9 @@ fn limits_of(a: &PyReadonlyArray2<'_, f64>) -> PyResult<GantryLimits<f64>> {
     Ok(lim)
 }
 
+/// Largest `t_now` of `select_strike`, s (a day: beyond it an f64 time loses the µs).
+const MAX_T_NOW_S: f64 = 86_400.0;
+
 /// The options of `select_strike` that are not arrays: a dict with every key (the Python
 /// layer fills the defaults).
 #[derive(FromPyObject)]
@@ -512,8 +515,15 @@ pub fn select_strike<'py>(
         options.land_speed_xy,
     );
     let state = BallState::new(v3(position), v3(velocity), v3(spin));
-    let model = BallModel::<f64>::default();
+    pingpong_sim::states::check_state(&state)
+        .map_err(|why| value_error(format!("the ball: {why}")))?;
     let t_now = options.t_now;
+    if !(t_now.is_finite() && (0.0..=MAX_T_NOW_S).contains(&t_now)) {
+        return Err(value_error(format!(
+            "t_now must be in [0, {MAX_T_NOW_S}] s, got {t_now}"
+        )));
+    }
+    let model = BallModel::<f64>::default();
     let e = py
         .detach(|| evaluate_strike(&strategy, &state, t_now, &model, &robot, &target, &params))
         .map_err(|e| strike_error(py, e))?;

@@ -69,6 +69,42 @@ struct Raw {
 pub const MAX_SPEED_M_S: f64 = 40.0;
 /// Largest spin accepted, rad/s (the real data tops out at 363 rad/s).
 pub const MAX_SPIN_RAD_S: f64 = 1500.0;
+/// The arena a ball may start in, table frame T, m: |x| ≤ 5, |y| ≤ 10, floor ≤ z ≤ 5 (the
+/// table is 1.525 × 2.74 m; the rest is room around it).
+pub const ARENA_HALF_X_M: f64 = 5.0;
+/// See [`ARENA_HALF_X_M`].
+pub const ARENA_HALF_Y_M: f64 = 10.0;
+/// See [`ARENA_HALF_X_M`].
+pub const ARENA_TOP_Z_M: f64 = 5.0;
+
+/// The physical range of a ball state given from outside (a state file, an array of states, a
+/// ball to simulate): finite; speed ≤ [`MAX_SPEED_M_S`]; spin ≤ [`MAX_SPIN_RAD_S`]; the centre in
+/// the arena, at least a radius above the floor; and not under the table top within its outline
+/// (the model has no underside: a ball there moving up would pass through the top).
+///
+/// # Errors
+/// What is out of range, with the range.
+pub fn check_state(s: &BallState<f64>) -> Result<(), &'static str> {
+    let model = pingpong_core::ball::BallModel::<f64>::default();
+    let (r, table) = (model.ball.radius_m, &model.table);
+    s.validate().map_err(|_| "non-finite value")?;
+    if s.vel.norm() > MAX_SPEED_M_S {
+        return Err("speed above 40 m/s");
+    }
+    if s.spin.norm() > MAX_SPIN_RAD_S {
+        return Err("spin above 1500 rad/s");
+    }
+    if s.pos.x.abs() > ARENA_HALF_X_M || s.pos.y.abs() > ARENA_HALF_Y_M || s.pos.z > ARENA_TOP_Z_M {
+        return Err("outside the arena (|x| <= 5 m, |y| <= 10 m, z <= 5 m)");
+    }
+    if s.pos.z < table.floor_z_m + r {
+        return Err("below the floor (z < -0.74 m, the ball's centre a radius above it)");
+    }
+    if s.pos.z < r && table.over_top(s.pos.x, s.pos.y) {
+        return Err("under the table top (z < 0.02 m over the table)");
+    }
+    Ok(())
+}
 
 /// Parses states from JSON text.
 pub fn parse_states(text: &str) -> Result<Vec<RealState>, LoadError> {
@@ -94,17 +130,7 @@ fn check(r: Raw) -> Result<RealState, LoadError> {
         Vec3::new(r.vel_x, r.vel_y, r.vel_z),
         Vec3::new(r.w_vel_x, r.w_vel_y, r.w_vel_z),
     );
-    let bad = |reason| LoadError::Invalid { id: r.id, reason };
-    state.validate().map_err(|_| bad("non-finite value"))?;
-    if state.vel.norm() > MAX_SPEED_M_S {
-        return Err(bad("speed above 40 m/s"));
-    }
-    if state.spin.norm() > MAX_SPIN_RAD_S {
-        return Err(bad("spin above 1500 rad/s"));
-    }
-    if state.pos.z < -0.76 {
-        return Err(bad("below the floor"));
-    }
+    check_state(&state).map_err(|reason| LoadError::Invalid { id: r.id, reason })?;
     Ok(RealState { id: r.id, state })
 }
 
