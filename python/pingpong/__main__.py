@@ -346,7 +346,10 @@ def _plan(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
 
 def _read_trials_json(parser: argparse.ArgumentParser, path: Path) -> dict[str, Any]:
     try:
+        _files.check_input(path)
         rec = json.loads(path.read_text(encoding="utf-8"))
+    except RecursionError:
+        parser.error(f"--json {path}: nested too deeply to be a trials record")
     except (OSError, ValueError) as e:
         parser.error(f"--json {path}: {e}")
     if not isinstance(rec, dict) or not isinstance(rec.get("summary"), dict) or not isinstance(rec.get("trials"), dict):
@@ -485,13 +488,13 @@ def main(argv: list[str] | None = None) -> int:
                 "noise_mm": cfg.vision.noise_mm, "drop": cfg.vision.drop, "outliers": cfg.vision.outliers,
                 "height_m": cfg.strategy.height_m, "plane_y_m": cfg.strategy.plane_y_m,
             }  # fmt: skip
-        if args.states is None:
-            from pingpong.data import default_states_path
+        from pingpong.data import default_states_path, load_states
 
-            try:
-                default_states_path()
-            except FileNotFoundError as e:
-                parser.error(f"--states: {e}")
+        try:
+            # The states are read (and refused) before the run starts.
+            load_states(args.states if args.states is not None else default_states_path())
+        except (OSError, ValueError) as e:
+            parser.error(f"--states: {e}")
         return demo.run(args.states, limit, seed, args.out, options, progress=not args.no_progress)
     if args.command == "trials":
         return _trials(parser, args)

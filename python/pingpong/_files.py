@@ -62,6 +62,18 @@ def check_outputs(inputs: Sequence[Path | None], outputs: Sequence[Path]) -> Non
         if r in seen:
             raise FileRuleError(f"{out}: given as two outputs of the run")
         seen.add(r)
+        _probe_directory(out)
+
+
+def _probe_directory(path: Path) -> None:
+    """Creates and removes a temporary file beside ``path``: a directory that cannot take the
+    output (``/proc``, read-only) fails now, not after the work."""
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".pingpong-", suffix=".probe", dir=path.parent)
+    except OSError as e:
+        raise FileRuleError(f"{path}: cannot write in {path.parent}: {e.strerror or e}") from None
+    os.close(fd)
+    os.unlink(tmp)
 
 
 def check_input(path: Path) -> None:

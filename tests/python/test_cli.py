@@ -327,3 +327,19 @@ def test_outputs_are_written_whole(tmp_path: Path, capsys: pytest.CaptureFixture
     umask = os.umask(0)
     os.umask(umask)
     assert out.stat().st_mode & 0o777 == 0o666 & ~umask
+
+
+def test_bad_inputs_and_unwritable_outputs_fail_before_the_work(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Issue 15: no traceback for a bad --states in demo or a deep JSON in plot, and an output in
+    a directory that cannot take it fails before the summary is printed."""
+    deep = tmp_path / "deep.json"
+    deep.write_text("[" * 200_000)
+    cases = [
+        (["demo", "--states", str(deep), "--limit", "2", "--out", str(tmp_path)], "--states"),
+        (["plot", "--json", str(deep), "--out", str(tmp_path)], "nested too deeply"),
+        (["trials", "--states", str(STATES), "--limit", "1", "--json", "/proc/x.json"], "cannot write in /proc"),
+    ]
+    for argv, needle in cases:
+        code, err = _exit_code(argv, capsys)
+        assert code == 2 and needle in err, (argv, err)
+    assert "legal returns" not in capsys.readouterr().out
