@@ -475,7 +475,16 @@ def _eval_prediction(parser: argparse.ArgumentParser, args: argparse.Namespace) 
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Runs the CLI; returns the exit code (argparse exits with 2 on bad arguments)."""
+    """Runs the CLI; returns the exit code (argparse exits with 2 on bad arguments, Ctrl-C
+    ends with one line and 130)."""
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:
+        print("pingpong: interrupted", file=sys.stderr)
+        return 130
+
+
+def _main(argv: list[str] | None = None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)
     if args.command == "demo":

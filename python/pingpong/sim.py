@@ -179,8 +179,7 @@ def run_trials(
         plane_y_m: the virtual plane's Y, m (frame M), in [-1, 3].
         threads: worker threads (default: all cores), in [1, 256].
         chunk_size: run the trials this many at a time, each chunk in parallel with the GIL
-            released (default: all at once; with ``progress``, chunks of at least 8 per
-            worker thread). Trial ``i`` keeps its seed whatever the chunks: the results do
+            released (default: chunks of at least 8 per worker thread, at most 100 chunks). Trial ``i`` keeps its seed whatever the chunks: the results do
             not depend on it (tested). Ctrl-C is honoured between chunks.
         progress: called with the GIL held after each chunk with the number of trials done
             so far (e.g. to move a progress bar).
@@ -202,7 +201,8 @@ def run_trials(
     if progress is not None and not callable(progress):
         raise TypeError(f"progress must be callable or None, not {type(progress).__name__}")
     chunk = None if chunk_size is None else _count(chunk_size, "chunk_size", 1, 1_000_000)
-    if chunk is None and progress is not None:
+    if chunk is None:
+        # Chunks keep Ctrl-C (checked between them) and the progress prompt.
         chunk = max(8 * (threads or _cores()), math.ceil(len(arr) / 100))
     d = _core.run_trials(arr, name, _seed(seed), noise, p_drop, p_out, h, y, threads, chunk, progress)
     return TrialResults(

@@ -343,3 +343,26 @@ def test_bad_inputs_and_unwritable_outputs_fail_before_the_work(tmp_path: Path, 
         code, err = _exit_code(argv, capsys)
         assert code == 2 and needle in err, (argv, err)
     assert "legal returns" not in capsys.readouterr().out
+
+
+def test_ctrl_c_stops_a_run_with_one_line_and_130() -> None:
+    """Issue 15: with --no-progress Ctrl-C was ignored until the run ended; with the bar it gave
+    a traceback. Both now stop between chunks of trials."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    for extra in (["--no-progress"], []):
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "pingpong", "trials", "--states", str(STATES), *extra],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            cwd=REPO,
+        )
+        time.sleep(6.0)  # imported (≈ 1 s) and running (1000 trials take tens of seconds here)
+        proc.send_signal(signal.SIGINT)
+        _out, err = proc.communicate(timeout=120)
+        assert proc.returncode == 130, err
+        assert "Traceback" not in err and "interrupted" in err, err
