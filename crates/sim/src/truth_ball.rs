@@ -588,14 +588,22 @@ mod tests {
         assert!((t - exact).abs() < 1e-9, "{t} vs {exact}");
     }
 
+    /// A ball from `p`, `v` flown for `steps` world steps: its last event's kind, the ball
+    /// and every event.
+    fn fly(
+        p: [f64; 3],
+        v: [f64; 3],
+        steps: usize,
+    ) -> (Option<BallEventKind>, TruthBall, Vec<BallEvent>) {
+        let mut b = ball_at(p, v);
+        let ev = run(&mut b, steps);
+        (ev.last().map(|e| e.kind), b, ev)
+    }
+
     #[test]
     fn low_ball_hits_the_net_and_dies() {
-        let mut b = ball_at([0.0, 1.0, 0.08], [0.0, -5.0, 0.0]);
-        let ev = run(&mut b, 1000);
-        assert!(
-            matches!(ev.last().map(|e| e.kind), Some(BallEventKind::Net)),
-            "{ev:?}"
-        );
+        let (last, b, ev) = fly([0.0, 1.0, 0.08], [0.0, -5.0, 0.0], 1000);
+        assert_eq!(last, Some(BallEventKind::Net), "{ev:?}");
         assert!(!b.alive());
     }
 
@@ -628,12 +636,8 @@ mod tests {
 
     #[test]
     fn long_ball_reaches_the_floor() {
-        let mut b = ball_at([0.0, 1.0, 0.5], [0.0, -9.0, 1.0]);
-        let ev = run(&mut b, 3000);
-        assert!(
-            matches!(ev.last().map(|e| e.kind), Some(BallEventKind::Floor)),
-            "{ev:?}"
-        );
+        let (last, _, ev) = fly([0.0, 1.0, 0.5], [0.0, -9.0, 1.0], 3000);
+        assert_eq!(last, Some(BallEventKind::Floor), "{ev:?}");
     }
 
     #[test]

@@ -272,6 +272,20 @@ pub fn interpolate(trace: &[(f64, Vec3<f64>)], t: f64) -> Option<Vec3<f64>> {
 mod tests {
     use super::*;
 
+    /// Steps `v` over the 1 ms world steps `ms` (step k: k ms to k + 1 ms).
+    fn step_ms(
+        v: &mut Vision,
+        ms: core::ops::Range<u64>,
+        ball_at: impl Fn(f64) -> Option<Vec3<f64>> + Copy,
+        clear: impl Fn(&Vec3<f64>, &Vec3<f64>) -> bool + Copy,
+        out: &mut Vec<Observation>,
+        truth: &mut Vec<FrameTruth>,
+    ) {
+        for k in ms {
+            v.step(k * 1000, (k + 1) * 1000, ball_at, clear, out, truth);
+        }
+    }
+
     fn run(
         cfg: &VisionConfig,
         seconds: f64,
@@ -282,16 +296,7 @@ mod tests {
         let steps = (seconds * 1000.0) as u64;
         // A ball moving to and fro in the view.
         let ball = |t: f64| Some(Vec3::new(0.5 * t.sin(), -0.5, 0.3 + 0.1 * t.cos()));
-        for k in 0..steps {
-            v.step(
-                k * 1000,
-                (k + 1) * 1000,
-                ball,
-                |_, _| true,
-                &mut out,
-                &mut truth,
-            );
-        }
+        step_ms(&mut v, 0..steps, ball, |_, _| true, &mut out, &mut truth);
         (out, truth, *v.stats())
     }
 
@@ -409,42 +414,22 @@ mod tests {
         let (mut out, mut truth) = (Vec::new(), Vec::new());
         // Behind the cameras: out of view.
         let behind = |_: f64| Some(Vec3::new(0.0, -3.5, 1.0));
-        for k in 0..100u64 {
-            v.step(
-                k * 1000,
-                (k + 1) * 1000,
-                behind,
-                |_, _| true,
-                &mut out,
-                &mut truth,
-            );
-        }
+        step_ms(&mut v, 0..100, behind, |_, _| true, &mut out, &mut truth);
         assert_eq!((v.stats().out_of_view, v.stats().occluded), (10, 0));
         // In view, but every line of sight blocked: occluded.
         let seen = |_: f64| Some(Vec3::new(0.0, -0.5, 0.3));
-        for k in 100..200u64 {
-            v.step(
-                k * 1000,
-                (k + 1) * 1000,
-                seen,
-                |_, _| false,
-                &mut out,
-                &mut truth,
-            );
-        }
+        step_ms(&mut v, 100..200, seen, |_, _| false, &mut out, &mut truth);
         assert_eq!((v.stats().out_of_view, v.stats().occluded), (10, 10));
         // One camera blocked: one view is not enough.
         let left = Vec3::from(cfg.stereo.cameras[0].position_m);
-        for k in 200..300u64 {
-            v.step(
-                k * 1000,
-                (k + 1) * 1000,
-                seen,
-                |a: &Vec3<f64>, _: &Vec3<f64>| *a != left,
-                &mut out,
-                &mut truth,
-            );
-        }
+        step_ms(
+            &mut v,
+            200..300,
+            seen,
+            |a: &Vec3<f64>, _: &Vec3<f64>| *a != left,
+            &mut out,
+            &mut truth,
+        );
         assert_eq!(v.stats().occluded, 20);
         assert_eq!(v.stats().frames_with_ball, 0);
         assert!(out.is_empty());
@@ -465,16 +450,7 @@ mod tests {
         let (mut out, mut truth) = (Vec::new(), Vec::new());
         // 1 m/s along x: both cameras see the ball 2 ms late, i.e. 2 mm further.
         let ball = |t: f64| Some(Vec3::new(-0.3 + t, -0.5, 0.3));
-        for k in 0..25u64 {
-            v.step(
-                k * 1000,
-                (k + 1) * 1000,
-                ball,
-                |_, _| true,
-                &mut out,
-                &mut truth,
-            );
-        }
+        step_ms(&mut v, 0..25, ball, |_, _| true, &mut out, &mut truth);
         // Frame 0 is delivered at 20 ms; the frames exposed at 10 and 20 ms are measured
         // (at 13 and 23 ms) but not delivered yet.
         assert_eq!(out.len(), 1);
