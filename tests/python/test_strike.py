@@ -521,3 +521,13 @@ def test_select_strike_refuses_a_time_or_a_ball_out_of_range() -> None:
         select_strike(*ball, options=StrikeOptions(t_now=1e15))
     with pytest.raises(ValueError, match="outside the arena"):
         select_strike([1e300, 1.2, 0.4], ball[1], ball[2])
+
+
+def test_the_core_names_the_choices_of_an_unknown_name() -> None:
+    # The extension checks its names too (the wrappers check them first).
+    from pingpong import _core
+
+    with pytest.raises(ValueError, match='motion must be "normal" or "y", got "sideways"'):
+        _core.racket_for((0.0, -3.0, 1.0), (0.0, 5.0, 1.0), 0.78, 0.0, "sideways", False)
+    with pytest.raises(ValueError, match='direction must be "rising", "falling" or "either", got "up"'):
+        _core.Predictor().predict_crossing("z", 0.2, "up")

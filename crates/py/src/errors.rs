@@ -22,3 +22,17 @@ pub fn check_finite(x: f64, name: &str) -> pyo3::PyResult<()> {
         Err(value_error(format!("{name} must be finite, got {x}")))
     }
 }
+
+/// The value that `got` names among `choices` (name, value); a `ValueError` naming the
+/// option (`name must be "a", "b" or "c", got "x"`) for any other name.
+pub fn named<T: Copy>(name: &str, got: &str, choices: &[(&str, T)]) -> pyo3::PyResult<T> {
+    if let Some((_, v)) = choices.iter().find(|(n, _)| *n == got) {
+        return Ok(*v);
+    }
+    let quoted: Vec<String> = choices.iter().map(|(n, _)| format!("{n:?}")).collect();
+    let list = match quoted.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
+        _ => quoted.concat(),
+    };
+    Err(value_error(format!("{name} must be {list}, got {got:?}")))
+}

@@ -9,7 +9,7 @@ use pingpong_core::predict::{
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::errors::value_error;
+use crate::errors::{named, value_error};
 
 /// Largest timestamp accepted, s (about 31 years in µs fits u64 easily; this guards f64
 /// precision: 1e9 s still resolves 0.1 µs).
@@ -205,16 +205,15 @@ impl PyPredictor {
                 "value_m must be finite, got {value_m}"
             )));
         }
-        let direction = match direction {
-            "rising" => Direction::Rising,
-            "falling" => Direction::Falling,
-            "either" => Direction::Either,
-            other => {
-                return Err(value_error(format!(
-                    "direction must be 'rising', 'falling' or 'either', got {other:?}"
-                )));
-            }
-        };
+        let direction = named(
+            "direction",
+            direction,
+            &[
+                ("rising", Direction::Rising),
+                ("falling", Direction::Falling),
+                ("either", Direction::Either),
+            ],
+        )?;
         // Once the robot's bounce is behind the estimate, "after it" means from now on.
         let after = (after_own_bounce && !self.est.own_half_bounce_seen())
             .then_some(BounceSelector::OwnHalf);

@@ -21,7 +21,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::errors::{check_finite, value_error};
+use crate::errors::{check_finite, named, value_error};
 
 /// Largest criteria matrix accepted by `fuzzy_decide` (entries).
 const MAX_CRITERIA: usize = 10_000_000;
@@ -167,13 +167,14 @@ pub fn outgoing_velocity(
 // ------------------------------------------------------------------------------ racket
 
 fn motion_of(name: &str) -> PyResult<PaddleMotion> {
-    match name {
-        "normal" => Ok(PaddleMotion::AlongNormal),
-        "y" => Ok(PaddleMotion::AlongY),
-        other => Err(value_error(format!(
-            "motion must be \"normal\" or \"y\", got {other:?}"
-        ))),
-    }
+    named(
+        "motion",
+        name,
+        &[
+            ("normal", PaddleMotion::AlongNormal),
+            ("y", PaddleMotion::AlongY),
+        ],
+    )
 }
 
 /// The paddle normal, paddle velocity, yaw S and pitch P (rad) that turn a ball arriving at
@@ -252,24 +253,22 @@ pub struct SelectOptions {
 }
 
 fn strategy_of(o: &SelectOptions) -> PyResult<Strategy<f64>> {
-    let reading = match o.reading.as_str() {
-        "mirror" => EnergyReading::Mirror,
-        "paper" => EnergyReading::PaperLiteral,
-        other => {
-            return Err(value_error(format!(
-                "reading must be \"mirror\" or \"paper\", got {other:?}"
-            )));
-        }
-    };
-    let penalty = match o.penalty.as_str() {
-        "exp-1" => RegionPenalty::ExpMinusOne,
-        "printed" => RegionPenalty::Printed,
-        other => {
-            return Err(value_error(format!(
-                "penalty must be \"exp-1\" or \"printed\", got {other:?}"
-            )));
-        }
-    };
+    let reading = named(
+        "reading",
+        &o.reading,
+        &[
+            ("mirror", EnergyReading::Mirror),
+            ("paper", EnergyReading::PaperLiteral),
+        ],
+    )?;
+    let penalty = named(
+        "penalty",
+        &o.penalty,
+        &[
+            ("exp-1", RegionPenalty::ExpMinusOne),
+            ("printed", RegionPenalty::Printed),
+        ],
+    )?;
     match o.strategy.as_str() {
         "fuzzy" => Ok(Strategy::Fuzzy(
             FuzzyParams::default()
@@ -286,34 +285,31 @@ fn strategy_of(o: &SelectOptions) -> PyResult<Strategy<f64>> {
 }
 
 fn params_of(o: &SelectOptions) -> PyResult<SelectParams<f64>> {
-    let outgoing = match o.outgoing.as_str() {
-        "exact" => OutgoingMethod::Exact,
-        "paper" => OutgoingMethod::Paper,
-        other => {
-            return Err(value_error(format!(
-                "outgoing must be \"exact\" or \"paper\", got {other:?}"
-            )));
-        }
-    };
-    let reach = match o.reach.as_str() {
-        "planner" => ReachCheck::BoundThenPlanner,
-        "bound" => ReachCheck::Bound,
-        other => {
-            return Err(value_error(format!(
-                "reach must be \"planner\" or \"bound\", got {other:?}"
-            )));
-        }
-    };
-    let bounce = match o.bounce.as_str() {
-        "auto" => BounceSearch::Auto,
-        "ahead" => BounceSearch::Ahead,
-        "behind" => BounceSearch::Behind,
-        other => {
-            return Err(value_error(format!(
-                "bounce must be \"auto\", \"ahead\" or \"behind\", got {other:?}"
-            )));
-        }
-    };
+    let outgoing = named(
+        "outgoing",
+        &o.outgoing,
+        &[
+            ("exact", OutgoingMethod::Exact),
+            ("paper", OutgoingMethod::Paper),
+        ],
+    )?;
+    let reach = named(
+        "reach",
+        &o.reach,
+        &[
+            ("planner", ReachCheck::BoundThenPlanner),
+            ("bound", ReachCheck::Bound),
+        ],
+    )?;
+    let bounce = named(
+        "bounce",
+        &o.bounce,
+        &[
+            ("auto", BounceSearch::Auto),
+            ("ahead", BounceSearch::Ahead),
+            ("behind", BounceSearch::Behind),
+        ],
+    )?;
     let candidates = CandidateOptions::default()
         .with_spacing(o.candidate_first_m, o.candidate_spacing_m)
         .with_count(o.candidate_count)
