@@ -9,6 +9,7 @@
 //! `cargo bench --bench strike`.
 use criterion::{Criterion, criterion_group, criterion_main};
 use pingpong::core::ball::{BallModel, BallState};
+use pingpong::core::control::PoseReach;
 use pingpong::core::math::{Real, Vec2, Vec3, lit};
 use pingpong::core::robot::GantryLimits;
 use pingpong::core::strike::{
@@ -63,6 +64,7 @@ fn run<T: Real>(
         &st.robot,
         &st.target,
         p,
+        &PoseReach,
     )
     .is_ok()
 }

@@ -8,6 +8,7 @@
 //! `docs/strike.md`.
 
 use pingpong::core::ball::{BallModel, BallState, Event, Rollout, RolloutOptions};
+use pingpong::core::control::PoseReach;
 use pingpong::core::frames::table_to_robot;
 use pingpong::core::math::Vec2;
 use pingpong::core::robot::GantryLimits;
@@ -185,7 +186,7 @@ fn strategies_on_real_states() {
             for (planner, p) in [(true, &params), (false, &bound_only)] {
                 let st = all.entry((k, planner)).or_default();
                 st.tried += 1;
-                let r = select_strike(strategy, state, 0.0, &model, &robot, &target, p);
+                let r = select_strike(strategy, state, 0.0, &model, &robot, &target, p, &PoseReach);
                 match &r {
                     Ok(c) => st.add(&c.strike, c.tables.bounce.t_s, &robot.home),
                     Err(e) => st.refuse(*e),
@@ -232,7 +233,8 @@ fn strategies_on_real_states() {
             let ok = workspace
                 .iter()
                 .filter(|(_, s, _)| {
-                    select_strike(&plane, s, 0.0, &model, &robot, &target, &params).is_ok()
+                    select_strike(&plane, s, 0.0, &model, &robot, &target, &params, &PoseReach)
+                        .is_ok()
                 })
                 .count();
             sweep.push((y_m, 100.0 * ok as f64 / workspace.len() as f64));

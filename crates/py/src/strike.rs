@@ -8,6 +8,7 @@
 
 use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, ndarray::Array2};
 use pingpong_core::ball::{BallModel, BallState};
+use pingpong_core::control::PoseReach;
 use pingpong_core::math::{Vec2, Vec3};
 use pingpong_core::robot::{AXES, AxisLimits, GantryLimits};
 use pingpong_core::strike::{
@@ -521,7 +522,11 @@ pub fn select_strike<'py>(
     }
     let model = BallModel::<f64>::default();
     let e = py
-        .detach(|| evaluate_strike(&strategy, &state, t_now, &model, &robot, &target, &params))
+        .detach(|| {
+            evaluate_strike(
+                &strategy, &state, t_now, &model, &robot, &target, &params, &PoseReach,
+            )
+        })
         .map_err(|e| strike_error(py, e))?;
     evaluation_dict(py, &e)
 }

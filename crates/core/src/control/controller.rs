@@ -2,6 +2,7 @@
 
 use super::config::ControllerConfig;
 use super::error::ControlError;
+use super::reach::{PoseReach, plan_refusal};
 use super::refine::refine_strike;
 use crate::ball::BallState;
 use crate::drive::{AxisDrivers, AxisOutput, DriveError};
@@ -13,8 +14,8 @@ use crate::plan::{PlanError, StrikeInput, StrikeTrajectory, plan_stop, plan_stri
 use crate::predict::{BounceSelector, Direction, Plane, PredictOptions, predict_crossing};
 use crate::robot::AXES;
 use crate::strike::{
-    BounceSearch, Robot, SelectParams, Strategy, StrategyKind, StrikeError, StrikeEvaluation,
-    evaluate_strike, select_strike,
+    BounceSearch, Robot, SelectParams, Strategy, StrategyKind, StrikeEvaluation, evaluate_strike,
+    select_strike,
 };
 
 /// Frames of the estimator's window.
@@ -412,6 +413,7 @@ impl<T: Real> Controller<T> {
             &robot,
             &self.cfg.target,
             &select,
+            &PoseReach,
         );
         let planned = choice.and_then(|c| {
             let s = c.strike;
@@ -427,7 +429,7 @@ impl<T: Real> Controller<T> {
             .with_follow_through_s(self.cfg.follow_through_s);
             plan_strike(&input, &self.cfg.limits)
                 .map(|p| (p, s, c.kind, refined))
-                .map_err(plan_to_strike_error)
+                .map_err(plan_refusal)
         });
         match planned {
             Ok((plan, s, kind, refined)) => {
@@ -678,19 +680,13 @@ impl<T: Real> Controller<T> {
             &robot,
             &self.cfg.target,
             &select,
+            &PoseReach,
         )?)
     }
 
     /// `true` once the ball is past the robot's end of the table (frame T).
     fn ball_passed(&self, ball: &BallState<T>) -> bool {
         ball.pos.y < -self.cfg.model.table.half_length_m - lit::<T>(0.3)
-    }
-}
-
-fn plan_to_strike_error(e: PlanError) -> StrikeError {
-    match e {
-        PlanError::TimeInfeasible { reason, .. } => StrikeError::Infeasible(reason),
-        _ => StrikeError::Infeasible("the strike planner refused the strike"),
     }
 }
 

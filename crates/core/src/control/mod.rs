@@ -17,15 +17,19 @@
 //!   and servo commands every tick) fed with the controller's plan;
 //! - [`refine`]: the selected strike's paddle state with the ball's spin (racket grip) and
 //!   the paddle's thickness;
+//! - [`reach`]: the strategies' reach check answered by the planner ([`PoseReach`],
+//!   [`ExecutedReach`]) and the one mapping of the planner's refusal ([`plan_refusal`]);
 //! - [`replay`]: a recorded frame sequence through the controller, commands as text (the
 //!   firmware image and its host twin).
 
 pub mod config;
 pub mod controller;
 pub mod error;
+pub mod reach;
 pub mod refine;
 pub mod replay;
 
 pub use config::ControllerConfig;
 pub use controller::{AbandonReason, Commands, ControlEvent, Controller, Phase, StrikeInfo};
 pub use error::ControlError;
+pub use reach::{ExecutedReach, PoseReach, plan_refusal};

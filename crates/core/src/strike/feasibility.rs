@@ -12,7 +12,6 @@ use super::tables::{Strike, StrikeSource};
 
 use crate::ball::BallModel;
 use crate::math::{Real, Vec3, lit};
-use crate::plan::{PlanError, StrikeInput, check_strike};
 use crate::robot::{Axis, GantryLimits};
 
 /// The least time to move an axis by `d` from rest with `|v| ≤ v_max`, `|a| ≤ a_max`,
@@ -91,6 +90,7 @@ pub(crate) struct Ctx<'a, T: Real> {
     pub(crate) params: &'a SelectParams<T>,
     pub(crate) physics: ShotPhysics<T>,
     pub(crate) penalty: RegionPenalty,
+    pub(crate) reach: &'a dyn Reach<T>,
 }
 
 impl<T: Real> Ctx<'_, T> {
@@ -221,29 +221,32 @@ impl<T: Real> Ctx<'_, T> {
         })
     }
 
-    /// The product strike planner's check on the whole request (when enabled).
+    /// The reach check on the whole request (when enabled): [`Reach::reach`].
     pub(crate) fn check_planner(&self, s: &Strike<T>) -> Result<(), Refusal> {
         if self.params.reach == ReachCheck::Bound {
             return Ok(());
         }
-        let v = s.paddle.velocity;
-        let input = StrikeInput::new(
-            self.robot.current,
-            s.pose(),
-            [v.x, v.y, v.z, T::zero(), T::zero()],
-            s.time_left_s,
-        )
-        .with_home(self.robot.home);
-        check_strike(&input, &self.robot.limits).map_err(|e| Refusal::at(3)(plan_error(e)))
+        self.reach.reach(s, self.robot).map_err(Refusal::at(3))
     }
 }
 
-pub(crate) fn plan_error(e: PlanError) -> StrikeError {
-    match e {
-        PlanError::TimeInfeasible { .. } => {
-            StrikeError::Infeasible("the strike planner cannot meet the strike time")
-        }
-        PlanError::Infeasible(reason) => StrikeError::Infeasible(reason),
-        _ => StrikeError::InvalidInput("the strike planner refused the request"),
+/// The reach check of a point that passed the selection's own checks: can the robot execute
+/// this strike from `robot.current` at `strike.time_left_s`? The strike stage does not plan:
+/// `control`, the one stage that combines the strike and the planner, implements it with the
+/// planner (`control::reach`), on the pose the controller will execute.
+pub trait Reach<T: Real> {
+    /// `Ok(())` when `strike` can be planned from `robot`; the planner's refusal as a
+    /// [`StrikeError`] otherwise.
+    fn reach(&self, strike: &Strike<T>, robot: &Robot<T>) -> Result<(), StrikeError>;
+}
+
+/// No check beyond the selection's own bound (travel box, per-axis time from rest, joint
+/// limits): every point that passed them is reachable.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BoundOnly;
+
+impl<T: Real> Reach<T> for BoundOnly {
+    fn reach(&self, _: &Strike<T>, _: &Robot<T>) -> Result<(), StrikeError> {
+        Ok(())
     }
 }

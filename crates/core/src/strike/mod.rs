@@ -33,7 +33,7 @@ pub use candidates::{
 // name them.
 pub use crate::predict::{BounceFound, BounceSearch, PathEnd, RobotBounce};
 pub use error::StrikeError;
-pub use feasibility::{check_paddle_limits, min_time_from_rest};
+pub use feasibility::{BoundOnly, Reach, check_paddle_limits, min_time_from_rest};
 pub use fuzzy::{fuzzy_decide, fuzzy_decide_fixed};
 pub use outgoing::{
     ExactOptions, ExactShot, FlightOptions, Landing, NetSpec, PaperOptions, PaperShot, ShotPhysics,

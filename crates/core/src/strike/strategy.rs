@@ -18,7 +18,7 @@
 
 use super::candidates::scan_path;
 use super::error::{StrikeError, check_finite, check_finite3};
-use super::feasibility::Ctx;
+use super::feasibility::{Ctx, Reach};
 use super::outgoing::ShotPhysics;
 use super::region::RegionPenalty;
 use super::request::{LandingTarget, Robot, SelectParams};
@@ -147,7 +147,12 @@ pub struct StrikeEvaluation<T: Real> {
 /// half, a speed ≤ 0, bad parameters or limits); [`StrikeError::Infeasible`] when the ball
 /// does not bounce on the robot's half or no point passes the checks (the reason of the
 /// best-ranked refused point); [`StrikeError::NotConverged`] from the outgoing solvers when
-/// there is no fallback.
+/// there is no fallback. `reach` is asked last, on a point that passed every other check
+/// (unless `params.reach` is [`ReachCheck::Bound`](super::ReachCheck::Bound)): the
+/// controller's planner ([`crate::control::ExecutedReach`]), or [`super::BoundOnly`].
+// The ball, the robot, the target, the parameters and the reach check are independent
+// inputs of one selection.
+#[allow(clippy::too_many_arguments)]
 pub fn select_strike<T: Real>(
     strategy: &Strategy<T>,
     state: &BallState<T>,
@@ -156,8 +161,9 @@ pub fn select_strike<T: Real>(
     robot: &Robot<T>,
     target: &LandingTarget<T>,
     params: &SelectParams<T>,
+    reach: &dyn Reach<T>,
 ) -> Result<StrikeChoice<T>, StrikeError> {
-    let e = evaluate_strike(strategy, state, t_now, model, robot, target, params)?;
+    let e = evaluate_strike(strategy, state, t_now, model, robot, target, params, reach)?;
     e.strike.map(|strike| StrikeChoice {
         kind: e.kind,
         strike,
@@ -167,6 +173,9 @@ pub fn select_strike<T: Real>(
 
 /// [`select_strike`], keeping the tables when no point is feasible. `Err` only for inputs
 /// that cannot be evaluated at all (invalid, or no robot-half bounce).
+// The ball, the robot, the target, the parameters and the reach check are independent
+// inputs of one selection.
+#[allow(clippy::too_many_arguments)]
 pub fn evaluate_strike<T: Real>(
     strategy: &Strategy<T>,
     state: &BallState<T>,
@@ -175,6 +184,7 @@ pub fn evaluate_strike<T: Real>(
     robot: &Robot<T>,
     target: &LandingTarget<T>,
     params: &SelectParams<T>,
+    reach: &dyn Reach<T>,
 ) -> Result<StrikeEvaluation<T>, StrikeError> {
     params.validate()?;
     strategy.validate(model.ball.radius_m)?;
@@ -205,6 +215,7 @@ pub fn evaluate_strike<T: Real>(
         params,
         physics: ShotPhysics::from_ball(&model.ball),
         penalty,
+        reach,
     };
     let mut tables = StrikeTables {
         bounce: cands.bounce,

@@ -58,7 +58,17 @@ fn evaluate<T: Real>(
     robot: &Robot<T>,
     params: &SelectParams<T>,
 ) -> StrikeEvaluation<T> {
-    evaluate_strike(strategy, state, T::zero(), model, robot, &target(), params).expect("evaluable")
+    evaluate_strike(
+        strategy,
+        state,
+        T::zero(),
+        model,
+        robot,
+        &target(),
+        params,
+        &crate::control::PoseReach,
+    )
+    .expect("evaluable")
 }
 
 #[test]
@@ -278,6 +288,7 @@ fn each_strategy_returns_a_checked_strike<T: Real>() {
             &robot,
             &target(),
             &params,
+            &crate::control::PoseReach,
         )
         .unwrap_or_else(|e| panic!("{:?}: {e}", strategy.kind()));
         assert_eq!(c.kind, strategy.kind());
@@ -378,6 +389,7 @@ fn unreachable_points_are_refused_with_a_reason() {
         &far,
         &target(),
         &params,
+        &crate::control::PoseReach,
     )
     .expect("evaluable");
     assert_eq!(
@@ -397,6 +409,7 @@ fn unreachable_points_are_refused_with_a_reason() {
         &home,
         &target(),
         &params,
+        &crate::control::PoseReach,
     )
     .expect("evaluable");
     assert_eq!(
@@ -432,8 +445,17 @@ fn unreachable_points_are_refused_with_a_reason() {
     *limits.axis_mut(Axis::S) = AxisLimits::new(-0.001, 0.001, 12.0, 200.0);
     let stiff = Robot::at_home(limits);
     let lateral = LandingTarget::new(Vec2::new(0.5, 0.9), 5.0);
-    let e = evaluate_strike(&strategy, &rally(), 0.0, &model, &stiff, &lateral, &params)
-        .expect("evaluable");
+    let e = evaluate_strike(
+        &strategy,
+        &rally(),
+        0.0,
+        &model,
+        &stiff,
+        &lateral,
+        &params,
+        &crate::control::PoseReach,
+    )
+    .expect("evaluable");
     assert_eq!(
         e.strike.err(),
         Some(StrikeError::Infeasible("paddle yaw beyond the S travel"))
@@ -448,6 +470,7 @@ fn unreachable_points_are_refused_with_a_reason() {
         &stiff,
         &lateral,
         &params,
+        &crate::control::PoseReach,
     )
     .expect("evaluable");
     assert_eq!(
@@ -497,6 +520,7 @@ fn the_stage2_reading_switch_changes_the_choice() {
             &robot,
             &lateral,
             &params,
+            &crate::control::PoseReach,
         )
         .expect("strike")
     };
@@ -525,8 +549,17 @@ fn post_bounce_state_gives_the_same_strike() {
     let robot = Robot::at_rest([0.0, 0.3, 0.3, 0.0, 0.0], wide());
     let params = SelectParams::<f64>::default().with_reach(ReachCheck::Bound);
     let strategy = Strategy::<f64>::default();
-    let a = select_strike(&strategy, &rally(), 0.0, &model, &robot, &target(), &params)
-        .expect("pre-bounce");
+    let a = select_strike(
+        &strategy,
+        &rally(),
+        0.0,
+        &model,
+        &robot,
+        &target(),
+        &params,
+        &crate::control::PoseReach,
+    )
+    .expect("pre-bounce");
     // The same ball 20 ms after its touch on the robot's half.
     let c = post_bounce_candidates(&rally(), 0.0, &model, &params.candidates).expect("path");
     let after = c.list.get(0).expect("c0").point().advance(0.012, &model);
@@ -538,6 +571,7 @@ fn post_bounce_state_gives_the_same_strike() {
         &robot,
         &target(),
         &params,
+        &crate::control::PoseReach,
     )
     .expect("post-bounce");
     assert!((a.strike.t_s - b.strike.t_s).abs() < 1e-6);
@@ -560,7 +594,9 @@ fn invalid_inputs_are_typed() {
                state: &BallState<f64>,
                t: &LandingTarget<f64>,
                p: &SelectParams<f64>,
-               r: &Robot<f64>| { select_strike(st, state, 0.0, &model, r, t, p) };
+               r: &Robot<f64>| {
+        select_strike(st, state, 0.0, &model, r, t, p, &crate::control::PoseReach)
+    };
     let bad_targets = [
         LandingTarget::new(Vec2::new(0.0, -0.5), 5.0),
         LandingTarget::new(Vec2::new(0.0, 2.0), 5.0),
@@ -720,7 +756,16 @@ fn no_nan_on_random_inputs<T: Real>(n: usize) {
             })),
         };
         let t_now = lit(rng.range(-1.0, 1.0));
-        match evaluate_strike(&strategy, &state, t_now, &model, &robot, &target, &params) {
+        match evaluate_strike(
+            &strategy,
+            &state,
+            t_now,
+            &model,
+            &robot,
+            &target,
+            &params,
+            &crate::control::PoseReach,
+        ) {
             Ok(e) => {
                 for r in e.tables.stage1.as_slice() {
                     assert!(r.region.criteria.iter().all(|x| x.is_finite()));
