@@ -9,28 +9,19 @@
 use crate::math::Real;
 
 /// A named input value that is refused.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 #[non_exhaustive]
 pub enum InputError {
     /// The value is NaN or infinite.
+    #[error("{0} is not finite")]
     NonFinite(&'static str),
     /// The value must be strictly positive.
+    #[error("{0} must be > 0")]
     NonPositive(&'static str),
     /// The value lies outside its allowed range.
+    #[error("{0} is out of range")]
     OutOfRange(&'static str),
 }
-
-impl core::fmt::Display for InputError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            InputError::NonFinite(n) => write!(f, "{n} is not finite"),
-            InputError::NonPositive(n) => write!(f, "{n} must be > 0"),
-            InputError::OutOfRange(n) => write!(f, "{n} is out of range"),
-        }
-    }
-}
-
-impl core::error::Error for InputError {}
 
 /// `x` must be finite.
 pub(crate) fn check_finite<T: Real>(x: T, name: &'static str) -> Result<(), InputError> {

@@ -7,57 +7,27 @@ use crate::estimate::EstimateError;
 use crate::strike::StrikeError;
 
 /// Why the controller (or its replay) refused a configuration or a query.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ControlError {
     /// A value of the controller's own configuration or input is invalid (named).
+    #[error("invalid input: {0}")]
     InvalidInput(&'static str),
     /// The ball model was refused.
-    Model(ModelError),
+    #[error("ball model: {0}")]
+    Model(#[source] ModelError),
     /// The estimator refused its parameters, or had no usable track for a prediction.
-    Estimate(EstimateError),
+    #[error("estimator: {0}")]
+    Estimate(#[from] EstimateError),
     /// The gantry limits were refused.
-    Limits(InputError),
+    #[error("gantry limits: {0}")]
+    Limits(#[source] InputError),
     /// The strike stage refused its part of the configuration, or found no strike.
-    Strike(StrikeError),
+    #[error("strike: {0}")]
+    Strike(#[from] StrikeError),
     /// The replay's text sink failed.
+    #[error("the output sink failed")]
     Output,
-}
-
-impl core::fmt::Display for ControlError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            ControlError::InvalidInput(n) => write!(f, "invalid input: {n}"),
-            ControlError::Model(e) => write!(f, "ball model: {e}"),
-            ControlError::Estimate(e) => write!(f, "estimator: {e}"),
-            ControlError::Limits(e) => write!(f, "gantry limits: {e}"),
-            ControlError::Strike(e) => write!(f, "strike: {e}"),
-            ControlError::Output => write!(f, "the output sink failed"),
-        }
-    }
-}
-
-impl core::error::Error for ControlError {
-    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
-        match self {
-            ControlError::Model(e) | ControlError::Limits(e) => Some(e),
-            ControlError::Estimate(e) => Some(e),
-            ControlError::Strike(e) => Some(e),
-            ControlError::InvalidInput(_) | ControlError::Output => None,
-        }
-    }
-}
-
-impl From<EstimateError> for ControlError {
-    fn from(e: EstimateError) -> Self {
-        ControlError::Estimate(e)
-    }
-}
-
-impl From<StrikeError> for ControlError {
-    fn from(e: StrikeError) -> Self {
-        ControlError::Strike(e)
-    }
 }
 
 #[cfg(test)]

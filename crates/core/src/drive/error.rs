@@ -3,31 +3,16 @@
 use crate::pulse::PulseError;
 
 /// Why a driver configuration or an update was refused.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 #[non_exhaustive]
 pub enum DriveError {
     /// The named configuration value is invalid.
+    #[error("invalid drive configuration: {0}")]
     Config(&'static str),
     /// The pulse stage refused a configuration or a window's motion.
-    Pulse(PulseError),
+    #[error("pulse stage: {0}")]
+    Pulse(#[from] PulseError),
     /// The tick time went backwards.
+    #[error("the tick time went backwards")]
     TimeReversed,
-}
-
-impl core::fmt::Display for DriveError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            DriveError::Config(n) => write!(f, "invalid drive configuration: {n}"),
-            DriveError::Pulse(e) => write!(f, "pulse stage: {e}"),
-            DriveError::TimeReversed => write!(f, "the tick time went backwards"),
-        }
-    }
-}
-
-impl core::error::Error for DriveError {}
-
-impl From<PulseError> for DriveError {
-    fn from(e: PulseError) -> Self {
-        DriveError::Pulse(e)
-    }
 }

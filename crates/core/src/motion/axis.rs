@@ -4,28 +4,17 @@ use super::piece::{AxisState, Piece};
 use crate::math::{Real, lit};
 
 /// Why a profile could not be built.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 #[non_exhaustive]
 pub enum MotionError {
     /// More pieces than the capacity `N`.
+    #[error("too many pieces for the profile's capacity")]
     Capacity,
     /// A piece does not start where the previous one ends (time), or has a negative or
     /// non-finite duration or coefficient.
+    #[error("piece is not contiguous in time or not finite")]
     Discontinuous,
 }
-
-impl core::fmt::Display for MotionError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            MotionError::Capacity => write!(f, "too many pieces for the profile's capacity"),
-            MotionError::Discontinuous => {
-                write!(f, "piece is not contiguous in time or not finite")
-            }
-        }
-    }
-}
-
-impl core::error::Error for MotionError {}
 
 /// A time-ordered, gap-free sequence of at most `N` cubic pieces.
 ///

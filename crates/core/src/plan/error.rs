@@ -8,23 +8,29 @@ use crate::math::Real;
 /// A plan whose *timing* cannot be met is not an error: it is returned with
 /// `feasible = false` and a reason (see [`super::YangPlan`]).
 // Not `Eq`: `TimeInfeasible` carries a time.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum PlanError {
     /// The named parameter is NaN or infinite.
+    #[error("{0} is not finite")]
     NonFinite(&'static str),
     /// The named parameter must be strictly positive.
+    #[error("{0} must be > 0")]
     NonPositive(&'static str),
     /// The named parameter is outside its range.
+    #[error("{0} is out of range")]
     OutOfRange(&'static str),
     /// The named input (strike point, time, ball velocity) is NaN, infinite or out of range.
+    #[error("invalid input: {0}")]
     InvalidInput(&'static str),
     /// The planner could not build the named part of the plan.
+    #[error("infeasible: {0}")]
     Infeasible(&'static str),
     /// The request cannot be met at its time `t_hit_s` but can at `earliest_t_hit_s`
     /// (s from the same "now"; the earliest feasible time after the requested one) — the
     /// strike planner's answer, so that the strategy can pick another point. `reason`
     /// names the axis that fails at the requested time.
+    #[error("infeasible at the requested time: {reason}; earliest {earliest_t_hit_s} s")]
     TimeInfeasible {
         /// Which axis fails at the requested time, and why.
         reason: &'static str,
@@ -32,29 +38,6 @@ pub enum PlanError {
         earliest_t_hit_s: f64,
     },
 }
-
-impl core::fmt::Display for PlanError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            PlanError::NonFinite(n) => write!(f, "{n} is not finite"),
-            PlanError::NonPositive(n) => write!(f, "{n} must be > 0"),
-            PlanError::OutOfRange(n) => write!(f, "{n} is out of range"),
-            PlanError::InvalidInput(n) => write!(f, "invalid input: {n}"),
-            PlanError::Infeasible(n) => write!(f, "infeasible: {n}"),
-            PlanError::TimeInfeasible {
-                reason,
-                earliest_t_hit_s,
-            } => {
-                write!(
-                    f,
-                    "infeasible at the requested time: {reason}; earliest {earliest_t_hit_s} s"
-                )
-            }
-        }
-    }
-}
-
-impl core::error::Error for PlanError {}
 
 impl From<InputError> for PlanError {
     fn from(e: InputError) -> Self {

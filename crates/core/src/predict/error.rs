@@ -3,14 +3,17 @@
 use crate::ball::ModelError;
 
 /// Why a prediction query was refused.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 #[non_exhaustive]
 pub enum PredictError {
     /// The named input is NaN or infinite.
+    #[error("{0} is not finite")]
     NonFinite(&'static str),
     /// The named input is outside its valid range.
+    #[error("{0} is out of range")]
     InvalidInput(&'static str),
     /// The ball model, the state or the rollout options were refused.
+    #[error("ball model: {0}")]
     Model(ModelError),
 }
 
@@ -22,15 +25,3 @@ impl From<ModelError> for PredictError {
         }
     }
 }
-
-impl core::fmt::Display for PredictError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            PredictError::NonFinite(n) => write!(f, "{n} is not finite"),
-            PredictError::InvalidInput(n) => write!(f, "{n} is out of range"),
-            PredictError::Model(e) => write!(f, "ball model: {e}"),
-        }
-    }
-}
-
-impl core::error::Error for PredictError {}

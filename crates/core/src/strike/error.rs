@@ -1,30 +1,21 @@
 //! The one error type of the strike stage.
 
 /// Why a strike query was refused. Every variant names its reason.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 #[non_exhaustive]
 pub enum StrikeError {
     /// The input is malformed: empty, mismatched lengths, NaN or infinite values, a
     /// parameter out of its range.
+    #[error("invalid input: {0}")]
     InvalidInput(&'static str),
     /// The input is valid but no solution exists within the model or the robot's limits
     /// (net in the way, speed beyond the limit, joint limit, …).
+    #[error("infeasible: {0}")]
     Infeasible(&'static str),
     /// An iterative solver hit its iteration cap or stalled before meeting its tolerance.
+    #[error("not converged: {0}")]
     NotConverged(&'static str),
 }
-
-impl core::fmt::Display for StrikeError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            StrikeError::InvalidInput(why) => write!(f, "invalid input: {why}"),
-            StrikeError::Infeasible(why) => write!(f, "infeasible: {why}"),
-            StrikeError::NotConverged(why) => write!(f, "not converged: {why}"),
-        }
-    }
-}
-
-impl core::error::Error for StrikeError {}
 
 /// Refuses NaN and infinite scalars.
 pub(crate) fn check_finite<T: crate::math::Real>(
