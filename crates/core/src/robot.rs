@@ -37,6 +37,24 @@ impl Axis {
         self as usize
     }
 
+    /// This axis's entry of a per-axis array.
+    pub fn of<U>(self, per_axis: &[U; AXES]) -> &U {
+        let [first, ..] = per_axis;
+        per_axis.get(self.index()).unwrap_or(first)
+    }
+
+    /// This axis's entry of a per-axis array, mutable.
+    pub fn of_mut<U>(self, per_axis: &mut [U; AXES]) -> &mut U {
+        let [x, y, z, s, p] = per_axis;
+        match self {
+            Axis::X => x,
+            Axis::Y => y,
+            Axis::Z => z,
+            Axis::S => s,
+            Axis::P => p,
+        }
+    }
+
     /// `true` for the revolute axes S and P.
     pub const fn is_rotary(self) -> bool {
         matches!(self, Axis::S | Axis::P)
@@ -169,26 +187,12 @@ impl<T: Real> GantryLimits<T> {
 
     /// The limits of one axis.
     pub fn axis(&self, axis: Axis) -> &AxisLimits<T> {
-        let [x, y, z, s, p] = &self.axes;
-        match axis {
-            Axis::X => x,
-            Axis::Y => y,
-            Axis::Z => z,
-            Axis::S => s,
-            Axis::P => p,
-        }
+        axis.of(&self.axes)
     }
 
     /// The limits of one axis, mutable.
     pub fn axis_mut(&mut self, axis: Axis) -> &mut AxisLimits<T> {
-        let [x, y, z, s, p] = &mut self.axes;
-        match axis {
-            Axis::X => x,
-            Axis::Y => y,
-            Axis::Z => z,
-            Axis::S => s,
-            Axis::P => p,
-        }
+        axis.of_mut(&mut self.axes)
     }
 
     /// The same limits with one axis replaced.
@@ -261,6 +265,17 @@ mod tests {
         assert_eq!(l.z().vel_max, 1.0);
         assert!((l.s().max - 60f64.to_radians()).abs() < 1e-12);
         assert!(GantryLimits::<f32>::default().validate().is_ok());
+    }
+
+    #[test]
+    fn of_picks_the_axis_entry() {
+        let mut a = [10, 11, 12, 13, 14];
+        for (i, ax) in Axis::ALL.into_iter().enumerate() {
+            assert_eq!(*ax.of(&a), 10 + i);
+            *ax.of_mut(&mut a) += 10;
+        }
+        assert_eq!(a, [20, 21, 22, 23, 24]);
+        assert!(Axis::S.is_rotary() && !Axis::Z.is_rotary());
     }
 
     #[test]

@@ -152,14 +152,7 @@ impl<T: Real> StrikeTrajectory<T> {
 
     /// The profile of one axis: the piecewise-cubic pieces the pulse generators consume.
     pub fn axis(&self, axis: Axis) -> &AxisTrajectory<T, STRIKE_PIECES> {
-        let [x, y, z, s, p] = &self.axes;
-        match axis {
-            Axis::X => x,
-            Axis::Y => y,
-            Axis::Z => z,
-            Axis::S => s,
-            Axis::P => p,
-        }
+        axis.of(&self.axes)
     }
 
     /// All five profiles, `[X, Y, Z, S, P]`.
