@@ -10,11 +10,27 @@
 //! along the length toward the opponent, z up) unless a name says otherwise; robot frame M =
 //! T shifted by (0, −1.37, 0), origin at the centre of the robot's end line.
 //!
-//! Stages, one folder each:
+//! Shared modules: [`math`] (the scalar and vector types), [`frames`] (T, M and the
+//! transforms), [`robot`] (the five axes and their limits), [`error`] (the error kinds every
+//! stage shares: `NonFinite`, `NonPositive`, `OutOfRange`).
+//!
+//! Stages, one folder each, each with its own error type; a stage imports only the stages
+//! before it in this list, and [`control`] is the one that combines them:
 //! - [`ball`]: ball and table parameters, the flight model, the table-bounce impact map,
 //!   and rollouts through them;
 //! - [`estimate`]: the ball-state estimator fed with timestamped stereo observations;
-//! - [`predict`]: bounce, post-bounce path and plane crossings from an estimate.
+//! - [`predict`]: bounce, post-bounce path and plane crossings from an estimate;
+//! - [`strike`]: the strike point (Su's fuzzy decision and the plane strategies), the
+//!   outgoing velocity and the racket model;
+//! - [`motion`]: piecewise-cubic axis profiles, what the planners hand to the pulses;
+//! - [`plan`]: Yang's paper planner and the limit-aware 5-axis strike planner;
+//! - [`pulse`]: step times and emitters for the stepper axes, velocity commands for the
+//!   servo axes;
+//! - [`drive`]: the axis drivers, from a plan to each axis's output every tick;
+//! - [`control`]: the fixed-rate controller (one `tick` per period) and its replay.
+//!
+//! `testing` (tests, and the `testing` feature for the other crates' tests): shared test
+//! support.
 
 #[cfg(test)]
 extern crate std;

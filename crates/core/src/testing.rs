@@ -3,7 +3,8 @@
 //! dev builds only); never in a product build.
 //!
 //! - [`NET_SKIMMERS`] and [`at_net_gap`]: balls whose free flight passes the net box at a set
-//!   gap, in the regions where the box grown by the radius and the true rounded shape differ.
+//!   gap, in the regions where the box grown by the radius and the true rounded shape differ;
+//! - `Rng` (the core's own tests only): the one seeded PRNG of the unit tests.
 
 use crate::ball::{BallParams, BallState, Table, rk4_step};
 use crate::math::Vec3;
@@ -98,10 +99,83 @@ pub fn at_net_gap(
     ((closest_to_net(&s, ball, table) - gap).abs() < 1e-8).then_some(s)
 }
 
+/// A seeded, deterministic PRNG for the core's unit tests (xorshift64*; Vigna 2016, "An
+/// experimental exploration of Marsaglia's xorshift generators, scrambled"): the generator
+/// the property tests were written and tuned with, so that the same seed gives the very same
+/// cases as before it was shared. Core tests only (it uses `std`'s float functions);
+/// integration tests use `rand_xoshiro`.
+#[cfg(test)]
+pub struct Rng(u64);
+
+#[cfg(test)]
+impl Rng {
+    /// The generator whose state is `seed` (non-zero).
+    pub fn new(seed: u64) -> Self {
+        Self(seed)
+    }
+
+    /// 64 bits.
+    pub fn next_u64(&mut self) -> u64 {
+        let mut x = self.0;
+        x ^= x >> 12;
+        x ^= x << 25;
+        x ^= x >> 27;
+        self.0 = x;
+        x.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+
+    /// Uniform in `[0, 1)` (53 bits).
+    pub fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform in `[lo, hi)`.
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+
+    /// Log-uniform in `[lo, hi)` (`0 < lo < hi`).
+    pub fn log_range(&mut self, lo: f64, hi: f64) -> f64 {
+        (lo.ln() + (hi.ln() - lo.ln()) * self.unit()).exp()
+    }
+
+    /// Integer in `lo..=hi_incl` (modulo draw).
+    pub fn int(&mut self, lo: u32, hi_incl: u32) -> u32 {
+        lo + (self.next_u64() % u64::from(hi_incl - lo + 1)) as u32
+    }
+
+    /// `true` with probability `p`.
+    pub fn chance(&mut self, p: f64) -> bool {
+        self.unit() < p
+    }
+
+    /// A standard normal draw (Box–Muller).
+    pub fn normal(&mut self) -> f64 {
+        let (u, v) = (self.unit().max(1e-300), self.unit());
+        (-2.0 * u.ln()).sqrt() * (2.0 * core::f64::consts::PI * v).cos()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::ball::BallModel;
+
+    #[test]
+    fn seeded_and_in_range() {
+        let (mut a, mut b) = (Rng::new(7), Rng::new(7));
+        assert_eq!(a.next_u64(), b.next_u64());
+        assert_ne!(Rng::new(8).next_u64(), Rng::new(7).next_u64());
+        for _ in 0..1000 {
+            let u = a.range(-2.0, 3.0);
+            assert!((-2.0..3.0).contains(&u));
+            let l = a.log_range(1e-3, 1.0);
+            assert!((1e-3..1.0).contains(&l));
+            assert!((4..=9).contains(&a.int(4, 9)));
+            assert!(a.normal().is_finite());
+        }
+        assert!(!a.chance(0.0) && a.chance(1.0));
+    }
 
     #[test]
     fn the_skimmers_are_placed_at_their_gap() {

@@ -7,6 +7,12 @@
 //!   (`docs/planning-yang.md`);
 //! - [`Path`], [`SpeedProfile`]: the planar line/arc path type and the piecewise speed
 //!   profile it is sampled with, by arc length or by time;
+//! - [`plan_strike`], [`check_strike`], [`plan_stop`]: the limit-aware planner of all five
+//!   axes (frame M, [`crate::robot`] limits) from the current state through the strike
+//!   (pose and velocity at `t_hit`) and a follow-through back home, as a
+//!   [`StrikeTrajectory`] of [`crate::motion`] profiles: per-axis closed forms
+//!   (`axis_profile.rs`) and, with jerk limits, jerk-limited profiles (`jerk_profile.rs`);
+//!   `TimeInfeasible` gives the earliest feasible time;
 //! - [`PlanError`]: the stage's error.
 
 mod axis_profile;

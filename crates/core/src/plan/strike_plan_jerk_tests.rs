@@ -148,7 +148,7 @@ struct Counts {
 fn random_run<T: Real>(seed: u64, want: usize, sample_every: usize) -> (Counts, Stats) {
     let sets = jerk_sets();
     let lts = sets.map(|l| cast_limits::<T>(&l));
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let mut c = Counts::default();
     let mut stats = Stats::default();
     for n in 0..want * 6 {
@@ -296,7 +296,7 @@ fn random_motion(
 #[test]
 fn reachable_jerk_requests() {
     let limits = jerk_sets()[0];
-    let mut rng = Rng(0x1e4c_0003);
+    let mut rng = Rng::new(0x1e4c_0003);
     let cases = if cfg!(debug_assertions) {
         3_000
     } else {
@@ -381,7 +381,7 @@ fn reachable_jerk_requests() {
 #[test]
 fn stop_with_jerk_from_random_states_stays_in_the_limits() {
     let sets = jerk_sets();
-    let mut rng = Rng(0x1e4c_0004);
+    let mut rng = Rng::new(0x1e4c_0004);
     let n = if cfg!(debug_assertions) {
         3_000
     } else {
@@ -498,7 +498,7 @@ fn jerk_hand_cases() {
     ));
     // Acceleration-limited axes of a mixed set are planned exactly as without jerk.
     let mixed = jerk_sets()[2];
-    let mut rng = Rng(7);
+    let mut rng = Rng::new(7);
     let mut same = 0;
     for _ in 0..200 {
         let input = random_request(&mut rng, &mixed);

@@ -8,24 +8,7 @@
 use super::*;
 use crate::math::to_f64;
 
-/// xorshift64* — a tiny deterministic PRNG.
-pub(super) struct Rng(pub(super) u64);
-
-impl Rng {
-    pub(super) fn next_u64(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-    /// Uniform in [0, 1).
-    pub(super) fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    pub(super) fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-}
+pub(super) use crate::testing::Rng;
 
 fn limits64() -> GantryLimits<f64> {
     GantryLimits::default()
@@ -274,7 +257,7 @@ fn random_run<T: Real>(
 ) -> (usize, usize, usize, Stats) {
     let limits = limits64();
     let lt = cast_limits::<T>(&limits);
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let (mut ok, mut late, mut never) = (0usize, 0usize, 0usize);
     let mut stats = Stats::default();
     for _ in 0..want * 4 {
@@ -365,7 +348,7 @@ fn random_feasible_requests_f32() {
 #[test]
 fn reachable_requests_are_never_refused() {
     let limits = limits64();
-    let mut rng = Rng(0xdead_beef_0042);
+    let mut rng = Rng::new(0xdead_beef_0042);
     let cases = if cfg!(debug_assertions) {
         5_000
     } else {
@@ -445,7 +428,7 @@ fn reachable_requests_are_never_refused() {
 #[test]
 fn replanning_from_sampled_states_succeeds() {
     let limits = limits64();
-    let mut rng = Rng(0x0bad_cafe_0007);
+    let mut rng = Rng::new(0x0bad_cafe_0007);
     let mut plans = 0;
     for _ in 0..2_000 {
         let input = random_request(&mut rng, &limits);
@@ -727,7 +710,7 @@ fn check_strike_agrees_with_plan_strike() {
     // The reach check must give exactly plan_strike's answer, with and without jerk limits.
     let limits = limits64();
     let jerk = limits.with_jerk_max([Some(2000.0), Some(2000.0), Some(1000.0), None, None]);
-    let mut rng = Rng(0x5eed_c4ec_2026_0012);
+    let mut rng = Rng::new(0x5eed_c4ec_2026_0012);
     let (mut ok, mut refused) = (0, 0);
     for k in 0..4000 {
         let lim = if k % 8 == 0 { &jerk } else { &limits };

@@ -556,44 +556,26 @@ fn params_validate() {
 
 // ------------------------------------------------- random invariants
 
-/// xorshift64* — a tiny deterministic PRNG for the property tests.
-struct Rng(u64);
-
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        let mut x = self.0;
-        x ^= x >> 12;
-        x ^= x << 25;
-        x ^= x >> 27;
-        self.0 = x;
-        x.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-
-    /// Uniform in `[lo, hi)`.
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        let u = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-        lo + (hi - lo) * u
-    }
-}
+use crate::testing::Rng;
 
 /// An input: strike point, time, ball velocity. Some land exactly on the mode borders.
 fn random_input(rng: &mut Rng, r1: f64) -> ((f64, f64), f64, (f64, f64, f64)) {
-    let mut x = rng.uniform(-0.8, 0.8);
-    let mut y = rng.uniform(-0.3, 1.8);
+    let mut x = rng.range(-0.8, 0.8);
+    let mut y = rng.range(-0.3, 1.8);
     match rng.next_u64() % 16 {
         0 => x = r1,
         1 => x = -r1,
         2 => y = r1,
         3 => y = r1.next_up(),
-        4 => x = rng.uniform(-r1, r1),
-        5 => y = rng.uniform(r1, 2.0 * r1 + 0.1),
+        4 => x = rng.range(-r1, r1),
+        5 => y = rng.range(r1, 2.0 * r1 + 0.1),
         _ => {}
     }
-    let t = rng.uniform(1e-3, 2.0);
+    let t = rng.range(1e-3, 2.0);
     let v = (
-        rng.uniform(-2.0, 2.0),
-        rng.uniform(-8.0, 1.0),
-        rng.uniform(-3.0, 3.0),
+        rng.range(-2.0, 2.0),
+        rng.range(-8.0, 1.0),
+        rng.range(-3.0, 3.0),
     );
     ((x, y), t, v)
 }
@@ -601,13 +583,13 @@ fn random_input(rng: &mut Rng, r1: f64) -> ((f64, f64), f64, (f64, f64, f64)) {
 fn random_params(rng: &mut Rng) -> YangParams<f64> {
     let p = YangParams::paper();
     YangParams {
-        r1_m: rng.uniform(0.01, 0.2),
-        r2_m: rng.uniform(0.01, 0.3),
-        l1_m: rng.uniform(0.01, 0.2),
-        l2_m: rng.uniform(0.01, 0.3),
-        k: rng.uniform(0.0, 1.0),
-        acc_mps2: rng.uniform(1.0, 60.0),
-        v_l1_mps: rng.uniform(0.0, 0.5),
+        r1_m: rng.range(0.01, 0.2),
+        r2_m: rng.range(0.01, 0.3),
+        l1_m: rng.range(0.01, 0.2),
+        l2_m: rng.range(0.01, 0.3),
+        k: rng.range(0.0, 1.0),
+        acc_mps2: rng.range(1.0, 60.0),
+        v_l1_mps: rng.range(0.0, 0.5),
         ..p
     }
 }
@@ -912,7 +894,7 @@ fn random_invariants<T: Real>(
     tol_pos: f64,
     tol_ang: f64,
 ) -> [usize; 4] {
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let mut counts = [0usize; 4];
     let mut worst = 0.0f64;
     for _ in 0..n {

@@ -22,35 +22,7 @@ use crate::math::{Real, lit, to_f64};
 use crate::motion::{AxisState, AxisTrajectory, Piece};
 use std::vec::Vec;
 
-/// xorshift64* — tiny, deterministic, no dependency.
-struct Rng(u64);
-
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        let mut x = self.0;
-        x ^= x >> 12;
-        x ^= x << 25;
-        x ^= x >> 27;
-        self.0 = x;
-        x.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-    /// Uniform in [0, 1).
-    fn f(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.f()
-    }
-    fn log_range(&mut self, lo: f64, hi: f64) -> f64 {
-        (lo.ln() + (hi.ln() - lo.ln()) * self.f()).exp()
-    }
-    fn int(&mut self, lo: u32, hi_incl: u32) -> u32 {
-        lo + (self.next_u64() % u64::from(hi_incl - lo + 1)) as u32
-    }
-    fn chance(&mut self, p: f64) -> bool {
-        self.f() < p
-    }
-}
+use crate::testing::Rng;
 
 fn cases() -> usize {
     std::env::var("PINGPONG_PULSE_CASES")
@@ -257,7 +229,7 @@ fn random_case(rng: &mut Rng, kind: Kind) -> Case {
     } else {
         rng.range(0.0, 3.0)
     };
-    let p0 = rng.range(-2000.0, 2000.0).round() + if rng.chance(0.1) { 0.5 } else { rng.f() };
+    let p0 = rng.range(-2000.0, 2000.0).round() + if rng.chance(0.1) { 0.5 } else { rng.unit() };
     let mut pieces = match kind {
         Kind::Trapezoid => {
             // v0 → ±v (accelerate), cruise, → v2 (decelerate); reversals when signs differ.
@@ -439,7 +411,7 @@ fn check_error_consistency(e: PulseError, v_peak: f64, config: &StepperConfig, w
 }
 
 fn property_f64(seed: u64, n_cases: usize, kinds: &[Kind]) -> Stats {
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let mut st = Stats {
         min_early: f64::INFINITY,
         ..Stats::default()
@@ -541,7 +513,7 @@ fn property_f64(seed: u64, n_cases: usize, kinds: &[Kind]) -> Stats {
 }
 
 fn property_f32(seed: u64, n_cases: usize, kinds: &[Kind]) -> Stats {
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let mut st = Stats {
         min_early: f64::INFINITY,
         ..Stats::default()
@@ -586,7 +558,7 @@ fn property_f32(seed: u64, n_cases: usize, kinds: &[Kind]) -> Stats {
                 let sc64 =
                     AxisScaling::<f64>::from_steps_per_unit(f64::from(scaling.steps_per_unit()))
                         .with_invert(scaling.invert);
-                let (r64, e64) = run_batch(&p64, &sc64, &config, &mut Rng(1), epoch);
+                let (r64, e64) = run_batch(&p64, &sc64, &config, &mut Rng::new(1), epoch);
                 std::eprintln!("f64 on the same motion: {r64:?}");
                 for i in 0..events.len().max(e64.len()) {
                     std::eprintln!("{i}: f32 {:?} f64 {:?}", events.get(i), e64.get(i));
@@ -920,7 +892,7 @@ fn buffer_size_does_not_change_the_steps() {
     let traj = trapezoid::<f64>(0.5, 20.0, 0.05);
     let cfg = StepperConfig::default();
     let whole = all_steps(&traj, &cfg);
-    let mut rng = Rng(7);
+    let mut rng = Rng::new(7);
     let (res, parts) = run_batch(traj.pieces(), &belt(), &cfg, &mut rng, 0);
     res.expect("feasible");
     assert_eq!(whole, parts);
