@@ -13,6 +13,23 @@ use std::fmt;
 use std::fs::File;
 use std::io::{BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// The temporary files of the [`AtomicFile`]s alive now, for [`remove_temporaries`].
+static LIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn live() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    LIVE.lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// Removes the temporary files of the outputs being written (an interrupt handler calls it
+/// before the process exits, so that a Ctrl-C leaves no `.pingpong-*.tmp` behind).
+pub fn remove_temporaries() {
+    for p in live().drain(..) {
+        let _ = std::fs::remove_file(p);
+    }
+}
 
 /// Largest input file, bytes (256 MiB: the 1000-state set is 0.4 MB, the 100 real flights
 /// 0.3 MB).
@@ -150,7 +167,8 @@ pub fn check_outputs(inputs: &[&Path], outputs: &[&Path]) -> Result<(), FileErro
 /// [`commit`](Self::commit); dropped without a commit, the temporary file is removed.
 pub struct AtomicFile {
     dest: PathBuf,
-    tmp: BufWriter<tempfile::NamedTempFile>,
+    /// `None` only after [`commit`](Self::commit) took it.
+    tmp: Option<BufWriter<tempfile::NamedTempFile>>,
 }
 
 impl AtomicFile {
@@ -174,9 +192,10 @@ impl AtomicFile {
         let tmp = b
             .tempfile_in(dir)
             .map_err(|e| FileError::Io(dest.to_path_buf(), e))?;
+        live().push(tmp.path().to_path_buf());
         Ok(Self {
             dest: dest.to_path_buf(),
-            tmp: BufWriter::new(tmp),
+            tmp: Some(BufWriter::new(tmp)),
         })
     }
 
@@ -189,9 +208,15 @@ impl AtomicFile {
     ///
     /// # Errors
     /// [`FileError::Io`] on a failed write or rename (the temporary file is removed).
-    pub fn commit(self) -> Result<(), FileError> {
-        let io = |e| FileError::Io(self.dest.clone(), e);
-        let tmp = self.tmp.into_inner().map_err(|e| io(e.into_error()))?;
+    pub fn commit(mut self) -> Result<(), FileError> {
+        let dest = self.dest.clone();
+        let io = |e| FileError::Io(dest.clone(), e);
+        let Some(w) = self.tmp.take() else {
+            return Err(io(std::io::Error::other("already committed")));
+        };
+        let tmp_path = w.get_ref().path().to_path_buf();
+        live().retain(|p| *p != tmp_path);
+        let tmp = w.into_inner().map_err(|e| io(e.into_error()))?;
         tmp.as_file().sync_all().map_err(io)?;
         tmp.persist(&self.dest)
             .map_err(|e| FileError::Io(self.dest.clone(), e.error))?;
@@ -199,13 +224,29 @@ impl AtomicFile {
     }
 }
 
+impl Drop for AtomicFile {
+    /// Without a commit the temporary file goes (tempfile removes it); forget it here.
+    fn drop(&mut self) {
+        if let Some(w) = &self.tmp {
+            let tmp = w.get_ref().path().to_path_buf();
+            live().retain(|p| *p != tmp);
+        }
+    }
+}
+
 impl Write for AtomicFile {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.tmp.write(buf)
+        match &mut self.tmp {
+            Some(w) => w.write(buf),
+            None => Err(std::io::Error::other("already committed")),
+        }
     }
 
     fn flush(&mut self) -> std::io::Result<()> {
-        self.tmp.flush()
+        match &mut self.tmp {
+            Some(w) => w.flush(),
+            None => Ok(()),
+        }
     }
 }
 

@@ -542,3 +542,38 @@ fn a_full_stdout_is_an_error_not_a_panic() {
         "{err}"
     );
 }
+
+/// Issue 15: Ctrl-C ends a run at once with one line and 130, leaving neither the outputs
+/// nor their temporary files.
+#[test]
+fn ctrl_c_leaves_no_output_and_no_temporary() {
+    let dir = tmp("sigint");
+    std::fs::create_dir_all(&dir).expect("dir");
+    let out = dir.join("o.json");
+    let child = bin()
+        .args(["trials", "--states", &states(), "--json"])
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    // Started and running (1000 trials take tens of seconds on this machine).
+    std::thread::sleep(std::time::Duration::from_secs(3));
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(status.success());
+    let o = child.wait_with_output().expect("wait");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(
+        err.contains("interrupted") && !err.contains("panicked"),
+        "{err}"
+    );
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .expect("dir")
+        .map(|e| e.expect("entry").file_name())
+        .collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+}

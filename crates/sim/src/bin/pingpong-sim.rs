@@ -590,6 +590,13 @@ fn rally(a: &RallyArgs, file: &RunConfig, config: Option<&Path>) -> Result<(), C
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // Ctrl-C: no output is left half-written (they are temporary files until the end), and the
+    // temporaries go too; one line and the shell's 130.
+    let _ = ctrlc::set_handler(|| {
+        pingpong_sim::files::remove_temporaries();
+        eprintln!("pingpong-sim: interrupted");
+        std::process::exit(130);
+    });
     let r = load_config(cli.config.as_deref()).and_then(|cfg| match &cli.command {
         Command::Trials(a) => trials(a, &cfg, cli.config.as_deref()),
         Command::Rally(a) => rally(a, &cfg, cli.config.as_deref()),
