@@ -360,6 +360,9 @@ def test_ctrl_c_stops_a_run_with_one_line_and_130() -> None:
             stderr=subprocess.PIPE,
             text=True,
             cwd=REPO,
+            # As at a terminal: a shell's background job (a CI runner's, say) inherits SIGINT
+            # ignored, and Python then leaves it ignored.
+            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
         )
         time.sleep(6.0)  # imported (≈ 1 s) and running (1000 trials take tens of seconds here)
         proc.send_signal(signal.SIGINT)
