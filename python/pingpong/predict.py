@@ -113,8 +113,6 @@ class Predictor:
         model: Literal["default", "real-flights-125hz"] = "default",
         learn_bounce: bool = False,
     ) -> None:
-        if model not in ("default", "real-flights-125hz"):
-            raise ValueError(f"model must be 'default' or 'real-flights-125hz', got {model!r}")
         if not isinstance(learn_bounce, bool):
             raise TypeError(f"learn_bounce must be a bool, got {type(learn_bounce).__name__}")
         self._p = _core.Predictor(

@@ -83,6 +83,17 @@ impl fmt::Display for FileError {
 
 impl std::error::Error for FileError {}
 
+impl From<FileError> for std::io::Error {
+    /// The OS error as it is; a broken rule as an `Other` error with its message (for the
+    /// loaders whose error type carries an `io::Error`).
+    fn from(e: FileError) -> Self {
+        match e {
+            FileError::Io(_, e) => e,
+            other => std::io::Error::other(other.to_string()),
+        }
+    }
+}
+
 /// The text of an input file, checked as the module docs say.
 ///
 /// # Errors

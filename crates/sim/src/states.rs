@@ -85,8 +85,8 @@ pub const ARENA_TOP_Z_M: f64 = 5.0;
 /// # Errors
 /// What is out of range, with the range.
 pub fn check_state(s: &BallState<f64>) -> Result<(), &'static str> {
-    let model = pingpong_core::ball::BallModel::<f64>::default();
-    let (r, table) = (model.ball.radius_m, &model.table);
+    let r = pingpong_core::ball::BallParams::<f64>::default().radius_m;
+    let table = pingpong_core::ball::Table::<f64>::default();
     s.validate().map_err(|_| "non-finite value")?;
     if s.vel.norm() > MAX_SPEED_M_S {
         return Err("speed above 40 m/s");
@@ -117,10 +117,7 @@ pub fn parse_states(text: &str) -> Result<Vec<RealState>, LoadError> {
 
 /// Reads and parses a state file.
 pub fn load_states(path: impl AsRef<Path>) -> Result<Vec<RealState>, LoadError> {
-    let text = crate::files::read_input(path.as_ref()).map_err(|e| match e {
-        crate::files::FileError::Io(_, e) => LoadError::Io(e),
-        other => LoadError::Io(std::io::Error::other(other.to_string())),
-    })?;
+    let text = crate::files::read_input(path.as_ref()).map_err(|e| LoadError::Io(e.into()))?;
     parse_states(&text)
 }
 

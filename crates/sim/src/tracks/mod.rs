@@ -237,10 +237,7 @@ pub fn load_tracks(path: impl AsRef<Path>) -> Result<TrackSet, TrackError> {
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
     let text = |p: &Path| {
-        crate::files::read_input(p).map_err(|e| match e {
-            crate::files::FileError::Io(_, e) => TrackError::Io(e.to_string()),
-            other => TrackError::Io(other.to_string()),
-        })
+        crate::files::read_input(p).map_err(|e| TrackError::Io(std::io::Error::from(e).to_string()))
     };
     match ext.as_deref() {
         Some("csv") => parse_csv(&text(path)?),
