@@ -219,15 +219,13 @@ def _write(parser: argparse.ArgumentParser, path: Path, text: str) -> None:
 
 
 def _load_config(parser: argparse.ArgumentParser, path: Path | None) -> _config.Config:
+    """The ``--config`` file (the defaults without one); a bad file is a usage error."""
     if path is None:
         return _config.Config()
     try:
-        cfg = _config.load(path)
+        return _config.load(path)
     except (OSError, ValueError) as e:
         parser.error(f"--config: {e}")
-    if keys := cfg.not_passed_by_python():
-        parser.error(f"--config: {path}: {', '.join(keys)}: not run by python -m pingpong (use pingpong-sim --config)")
-    return cfg
 
 
 def _states(parser: argparse.ArgumentParser, path: Path | None) -> tuple[Path, np.ndarray]:
@@ -285,9 +283,7 @@ def _trials(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     try:
         with _progress.bar(len(states), strategy, not args.no_progress, unit="trial") as bar:
             r = run_trials(
-                states, strategy, seed, noise, cfg.vision.drop, cfg.vision.outliers,
-                height_m=cfg.strategy.height_m, plane_y_m=cfg.strategy.plane_y_m,
-                progress=_progress.trial_updater(bar),
+                states, strategy, seed, noise, config=cfg, progress=_progress.trial_updater(bar),
             )  # fmt: skip
     except (TypeError, ValueError) as e:
         parser.error(str(e))
@@ -491,12 +487,6 @@ def _main(argv: list[str] | None = None) -> int:
         cfg = _load_config(parser, args.config)
         limit = cfg.demo.limit if args.limit is None else args.limit
         seed = cfg.sim.seed if args.seed is None else args.seed
-        options = None
-        if args.config is not None:
-            options = {
-                "noise_mm": cfg.vision.noise_mm, "drop": cfg.vision.drop, "outliers": cfg.vision.outliers,
-                "height_m": cfg.strategy.height_m, "plane_y_m": cfg.strategy.plane_y_m,
-            }  # fmt: skip
         from pingpong.data import default_states_path, load_states
 
         try:
@@ -504,7 +494,7 @@ def _main(argv: list[str] | None = None) -> int:
             load_states(args.states if args.states is not None else default_states_path())
         except (OSError, ValueError) as e:
             parser.error(f"--states: {e}")
-        return demo.run(args.states, limit, seed, args.out, options, progress=not args.no_progress)
+        return demo.run(args.states, limit, seed, args.out, cfg, progress=not args.no_progress)
     if args.command == "trials":
         return _trials(parser, args)
     if args.command == "plan":

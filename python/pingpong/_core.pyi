@@ -183,28 +183,13 @@ def load_states(path: str | os.PathLike[str]) -> tuple[npt.NDArray[np.int64], np
 
 def run_trials(
     states: npt.NDArray[np.float64],
-    strategy: str = "fuzzy",
-    seed: int = 0,
-    noise_mm: float = 2.0,
-    drop: float = 0.01,
-    outliers: float = 0.005,
-    height_m: float = ...,  # DEFAULT_STRIKE_HEIGHT_M (0.22)
-    plane_y_m: float = 0.2,
+    config: str = "",
+    first_index: int = 0,
     threads: int | None = None,
     chunk: int | None = None,
     progress: Callable[[int], object] | None = None,
 ) -> TrialsDict: ...
-def trace_trial(
-    state: Sequence[float],
-    strategy: str = "fuzzy",
-    seed: int = 0,
-    index: int = 0,
-    noise_mm: float = 2.0,
-    drop: float = 0.01,
-    outliers: float = 0.005,
-    height_m: float = ...,  # DEFAULT_STRIKE_HEIGHT_M (0.22)
-    plane_y_m: float = 0.2,
-) -> TraceDict: ...
+def trace_trial(state: Sequence[float], config: str = "", index: int = 0) -> TraceDict: ...
 
 # --- run configuration (crates/py/src/config.rs) ---
 

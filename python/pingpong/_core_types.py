@@ -263,8 +263,10 @@ class TrialsDict(TypedDict):
     strike_xyz: FloatArray
     hit_xyz: FloatArray
     strike_error_m: FloatArray
+    strike_time_error_s: FloatArray
     verdict: list[str]
     miss_reason: list[str | None]
+    unreachable_reason: list[str | None]
     error: list[str | None]
 
 

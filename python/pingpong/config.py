@@ -99,7 +99,7 @@ def _default_cameras() -> tuple[CameraSection, ...]:
 
 @dataclass(frozen=True)
 class VisionSection:
-    """``[vision]``: the camera system (``pingpong.sim.run_trials`` takes noise_mm, drop, outliers)."""
+    """``[vision]``: the camera system."""
 
     model: VisionModel = "isotropic"
     rate_hz: float = 100.0
@@ -148,19 +148,6 @@ class Config:
     strategy: StrategySection = field(default_factory=StrategySection)
     demo: DemoSection = field(default_factory=DemoSection)
 
-    def not_passed_by_python(self) -> list[str]:
-        """The keys set away from their defaults that ``pingpong.sim.run_trials`` does not take
-        (it takes ``[vision]`` noise_mm, drop and outliers, ``[sim]`` and ``[strategy]``): the
-        Python CLI refuses them rather than ignore them; ``pingpong-sim`` runs them."""
-        passed = {("vision", "noise_mm"), ("vision", "drop"), ("vision", "outliers")}
-        d, default = self.as_dict(), Config().as_dict()
-        return [
-            f"{section}.{key}"
-            for section in ("vision", "estimator", "randomise")
-            for key, value in d[section].items()
-            if (section, key) not in passed and value != default[section][key]
-        ]
-
     def as_dict(self) -> dict[str, Any]:
         """The configuration as nested plain dicts and lists (section -> key -> value), as
         ``pingpong._core.parse_config`` gives it."""
@@ -175,6 +162,11 @@ class Config:
             return v
 
         return {f.name: plain(getattr(self, f.name)) for f in fields(self)}
+
+    def to_toml(self) -> str:
+        """The configuration as TOML text (every key), which :func:`loads` reads back equal
+        (``pingpong.sim.run_trials`` hands it to the Rust side this way)."""
+        return _toml_document(self.as_dict())
 
 
 def _toml_key(k: Any, where: str) -> str:
@@ -219,8 +211,13 @@ def from_dict(raw: dict[str, Any]) -> Config:
     """
     if not isinstance(raw, dict):
         raise ValueError(f"a configuration must be a table, not {type(raw).__name__}")
+    return loads(_toml_document(raw))
+
+
+def _toml_document(raw: Mapping[str, Any]) -> str:
+    """A table (section -> key -> value) as a TOML document, one line per section."""
     lines = [f"{_toml_key(k, 'the configuration')} = {_toml_value(v, str(k))}" for k, v in raw.items()]
-    return loads("\n".join(lines) + "\n")
+    return "\n".join(lines) + "\n"
 
 
 def loads(text: str) -> Config:

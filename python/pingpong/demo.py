@@ -21,7 +21,6 @@ and ``prediction_errors.png``.
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -30,12 +29,8 @@ from pingpong import _progress, plot
 from pingpong.ball import simulate_ball
 from pingpong.data import default_states_path, load_states
 from pingpong.predict import Predictor
+from pingpong.config import Config
 from pingpong.sim import (
-    DEFAULT_DROP,
-    DEFAULT_HEIGHT_M,
-    DEFAULT_NOISE_MM,
-    DEFAULT_OUTLIERS,
-    DEFAULT_PLANE_Y_M,
     STRATEGIES,
     TrialResults,
     TrialTrace,
@@ -149,15 +144,11 @@ def representative(results: list[TrialResults]) -> int:
 
 
 def trace_part(
-    states: np.ndarray, index: int, seed: int, out_dir: Path, o: Mapping[str, float]
+    states: np.ndarray, index: int, seed: int, out_dir: Path, config: Config | None = None
 ) -> tuple[dict[str, TrialTrace], list[Path]]:
     """One ball traced per strategy (the same trial as the match's ``index``) and its figures."""
     traces: dict[str, TrialTrace] = {
-        name: trace_trial(
-            states[index], name, seed, index, o["noise_mm"], o["drop"], o["outliers"],
-            height_m=o["height_m"], plane_y_m=o["plane_y_m"],
-        )  # fmt: skip
-        for name in STRATEGIES
+        name: trace_trial(states[index], name, seed, index, config=config) for name in STRATEGIES
     }
     print(f"\ntraced trial {index} (tick by tick, the same trial as above; landing error near the median):")
     written = []
@@ -182,35 +173,20 @@ def match_part(
     states: np.ndarray,
     seed: int,
     out_dir: Path,
-    sim_options: Mapping[str, float] | None = None,
+    config: Config | None = None,
     progress: bool = True,
 ) -> list[Path]:
     """Part 1: the closed-loop trials per strategy, the summary table and its figures, and
     one representative ball traced per strategy with its figures.
 
-    ``sim_options``: keyword arguments of :func:`pingpong.sim.run_trials` (``noise_mm``,
-    ``drop``, ``outliers``, ``height_m``, ``plane_y_m``), e.g. from ``--config``;
-    ``progress``: a bar per strategy on a TTY.
+    ``config``: the run configuration (every key but the strategy and the seed; default
+    ``Config()``), e.g. from ``--config``; ``progress``: a bar per strategy on a TTY.
     """
     print(f"== Part 1: simulated match, {len(states)} real rally states from {path}, seed {seed} ==")
-    o = {
-        "noise_mm": DEFAULT_NOISE_MM,
-        "drop": DEFAULT_DROP,
-        "outliers": DEFAULT_OUTLIERS,
-        "height_m": DEFAULT_HEIGHT_M,
-        "plane_y_m": DEFAULT_PLANE_Y_M,
-    }
-    unknown = sorted(set(sim_options or {}) - set(o))
-    if unknown:
-        raise ValueError(f"sim_options: unknown key {unknown[0]!r}; keys are {', '.join(o)}")
-    o.update(sim_options or {})
     results: list[TrialResults] = []
     for name in STRATEGIES:
         with _progress.bar(len(states), name, progress, unit="trial") as bar:
-            r = run_trials(
-                states, name, seed, o["noise_mm"], o["drop"], o["outliers"], height_m=o["height_m"],
-                plane_y_m=o["plane_y_m"], progress=_progress.trial_updater(bar),
-            )  # fmt: skip
+            r = run_trials(states, name, seed, config=config, progress=_progress.trial_updater(bar))
         s = r.summary
         print(
             f"  {name}: {len(states)} trials, {s['wall_time_s']:.1f} s ({s['threads']} threads, "
@@ -253,7 +229,7 @@ def match_part(
             {r.strategy: r.summary["median_landing_error_m"] for r in results},
         )
     )
-    written += trace_part(states, representative(results), seed, out_dir, o)[1]
+    written += trace_part(states, representative(results), seed, out_dir, config)[1]
     return written
 
 
@@ -262,17 +238,17 @@ def run(
     limit: int,
     seed: int,
     out_dir: Path,
-    sim_options: Mapping[str, float] | None = None,
+    config: Config | None = None,
     progress: bool = True,
 ) -> int:
-    """``python -m pingpong demo``: both parts; returns the exit code (``sim_options``: see
+    """``python -m pingpong demo``: both parts; returns the exit code (``config``: see
     :func:`match_part`; ``progress``: bars on stderr when it is a TTY)."""
     path = states_path or default_states_path()
     _ids, states = load_states(path)
     states = states[:limit]
     t0 = time.perf_counter()
     out_dir.mkdir(parents=True, exist_ok=True)
-    written = match_part(path, states, seed, out_dir, sim_options, progress)
+    written = match_part(path, states, seed, out_dir, config, progress)
     written += prediction_part(path, states[:PREDICTION_STATES], seed, out_dir, progress)
     print()
     for w in written:

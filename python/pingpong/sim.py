@@ -14,12 +14,13 @@ records it tick by tick for plots (:class:`TrialTrace`).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import numbers
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -30,6 +31,9 @@ from pingpong._core_types import TraceRecord as TraceRecord
 from pingpong._core_types import TraceStrike as TraceStrike
 from pingpong._core_types import TrialSummary as TrialSummary
 from pingpong.strike import StrikeEvaluation, _evaluation
+
+if TYPE_CHECKING:
+    from pingpong.config import Config
 
 StrategyName = Literal["fuzzy", "fixed-height", "virtual-plane"]
 
@@ -69,9 +73,11 @@ class TrialResults:
         hit_xyz: (n, 3) the actual ball centre at the paddle contact, m, frame T (NaN
             without a hit).
         strike_error_m: (n,) |actual - predicted| ball centre at the hit, m (NaN without a hit).
+        strike_time_error_s: (n,) actual - predicted hit time, s (NaN without a hit).
         verdict: the referee's verdict per trial (``legal``, ``not_in_play``, ``no_hit``,
             ``net``, ``long``, ..., or ``error``).
         miss_reason: the verdict of a trial that was not a legal return, None for one.
+        unreachable_reason: the oracle's reason for an unreachable ball, None for a reachable one.
         error: None, or why the trial could not be run.
     """
 
@@ -84,8 +90,10 @@ class TrialResults:
     strike_xyz: FloatArray
     hit_xyz: FloatArray
     strike_error_m: FloatArray
+    strike_time_error_s: FloatArray
     verdict: list[str]
     miss_reason: list[str | None]
+    unreachable_reason: list[str | None]
     error: list[str | None]
 
     @property
@@ -122,24 +130,59 @@ def _count(x: Any, name: str, lo: int, hi: int) -> int:
     return v
 
 
-def _run_options(
-    strategy: Any, noise_mm: Any, drop: Any, outliers: Any, height_m: Any, plane_y_m: Any
-) -> tuple[str, float, float, float, float, float]:
-    """The checked strategy, noise (mm), drop and outlier probabilities, height and plane (m)."""
-    if not isinstance(strategy, str):
-        raise TypeError(f"strategy must be a str, not {type(strategy).__name__}")
-    if strategy not in STRATEGIES:
-        raise ValueError(f"strategy must be one of {', '.join(STRATEGIES)}, got {strategy!r}")
-    noise = as_float(noise_mm, "noise_mm")
-    if not 0.0 <= noise <= 500.0:
-        raise ValueError(f"noise_mm must be in [0, 500], got {noise}")
-    h = as_float(height_m, "height_m")
-    y = as_float(plane_y_m, "plane_y_m")
-    if not 0.05 <= h <= 1.0:
-        raise ValueError(f"height_m must be in [0.05, 1], got {h}")
-    if not -1.0 <= y <= 3.0:
-        raise ValueError(f"plane_y_m must be in [-1, 3], got {y}")
-    return strategy, noise, _probability(drop, "drop"), _probability(outliers, "outliers"), h, y
+def _run_config(
+    config: Any, strategy: Any, seed: Any, noise_mm: Any, drop: Any, outliers: Any, height_m: Any, plane_y_m: Any
+) -> Config:
+    """The run configuration ``config`` (default ``Config()``) with each argument that is not
+    None in place of its key, the arguments checked here (types, ranges), the whole by the
+    Rust parser when it runs."""
+    from pingpong import config as _config
+
+    if config is None:
+        config = _config.Config()
+    elif not isinstance(config, _config.Config):
+        raise TypeError(f"config must be a pingpong.config.Config or None, not {type(config).__name__}")
+    if strategy is not None:
+        if not isinstance(strategy, str):
+            raise TypeError(f"strategy must be a str, not {type(strategy).__name__}")
+        if strategy not in STRATEGIES:
+            raise ValueError(f"strategy must be one of {', '.join(STRATEGIES)}, got {strategy!r}")
+    vision: dict[str, float] = {}
+    if noise_mm is not None:
+        noise = as_float(noise_mm, "noise_mm")
+        if not 0.0 <= noise <= 500.0:
+            raise ValueError(f"noise_mm must be in [0, 500], got {noise}")
+        vision["noise_mm"] = noise
+    if drop is not None:
+        vision["drop"] = _probability(drop, "drop")
+    if outliers is not None:
+        vision["outliers"] = _probability(outliers, "outliers")
+    plan: dict[str, Any] = {} if strategy is None else {"name": strategy}
+    if height_m is not None:
+        h = as_float(height_m, "height_m")
+        if not 0.05 <= h <= 1.0:
+            raise ValueError(f"height_m must be in [0.05, 1], got {h}")
+        plan["height_m"] = h
+    if plane_y_m is not None:
+        y = as_float(plane_y_m, "plane_y_m")
+        if not -1.0 <= y <= 3.0:
+            raise ValueError(f"plane_y_m must be in [-1, 3], got {y}")
+        plan["plane_y_m"] = y
+    out: Config = dataclasses.replace(
+        config,
+        sim=config.sim if seed is None else dataclasses.replace(config.sim, seed=_seed(seed)),
+        vision=dataclasses.replace(config.vision, **vision),
+        strategy=dataclasses.replace(config.strategy, **plan),
+    )
+    return out
+
+
+def _index(x: Any, name: str) -> int:
+    if isinstance(x, bool) or not isinstance(x, (numbers.Integral, np.integer)):
+        raise TypeError(f"{name} must be an int, not {type(x).__name__}")
+    if not 0 <= int(x) < 2**64:
+        raise ValueError(f"{name} must be in [0, 2**64), got {int(x)}")
+    return int(x)
 
 
 def _cores() -> int:
@@ -151,32 +194,46 @@ def _cores() -> int:
 
 def run_trials(
     states: Any,
-    strategy: StrategyName = "fuzzy",
-    seed: int = 0,
-    noise_mm: float = DEFAULT_NOISE_MM,
-    drop: float = DEFAULT_DROP,
-    outliers: float = DEFAULT_OUTLIERS,
+    strategy: StrategyName | None = None,
+    seed: int | None = None,
+    noise_mm: float | None = None,
+    drop: float | None = None,
+    outliers: float | None = None,
     *,
-    height_m: float = DEFAULT_HEIGHT_M,
-    plane_y_m: float = DEFAULT_PLANE_Y_M,
+    height_m: float | None = None,
+    plane_y_m: float | None = None,
+    config: Config | None = None,
+    first_index: int = 0,
     threads: int | None = None,
     chunk_size: int | None = None,
     progress: Callable[[int], object] | None = None,
 ) -> TrialResults:
     """Runs one closed-loop trial per incoming ball.
 
+    The world and the controller are those of the run configuration ``config`` (every key of
+    ``docs/config.md``: the camera, the estimator, the physics draws, the strategy, the seed);
+    each of ``strategy`` … ``plane_y_m`` that is given replaces its key (``strategy.name``,
+    ``sim.seed``, ``vision.noise_mm``, ``vision.drop``, ``vision.outliers``,
+    ``strategy.height_m``, ``strategy.plane_y_m``).
+
     Args:
         states: (n, 9) real ball states: position (m), velocity (m/s), spin (rad/s), table
             frame T (e.g. :func:`pingpong.data.load_states`); at most 40 m/s and 1500 rad/s.
         strategy: the controller's strike strategy: ``"fuzzy"`` (Su's two-stage fuzzy
             decision), ``"fixed-height"`` (first rising crossing of ``height_m`` after the
-            bounce) or ``"virtual-plane"`` (the crossing of Y_M = ``plane_y_m``).
-        seed: the run's seed (each trial's world: ``trial_seed(seed, index)``), 0 <= seed < 2**64.
-        noise_mm: camera noise sigma per axis, mm, in [0, 500].
-        drop: probability that a camera frame is dropped, in [0, 1].
-        outliers: probability that a delivered frame is an outlier, in [0, 1].
-        height_m: the fixed-height strategy's plane, m (frame M), in [0.05, 1].
-        plane_y_m: the virtual plane's Y, m (frame M), in [-1, 3].
+            bounce) or ``"virtual-plane"`` (the crossing of Y_M = ``plane_y_m``); default the
+            configuration's (``fuzzy``).
+        seed: the run's seed (each trial's world: ``trial_seed(seed, index)``), 0 <= seed < 2**64
+            (default the configuration's, 0).
+        noise_mm: camera noise sigma per axis, mm, in [0, 500] (default 2).
+        drop: probability that a camera frame is dropped, in [0, 1] (default 0.01).
+        outliers: probability that a delivered frame is an outlier, in [0, 1] (default 0.005).
+        height_m: the fixed-height strategy's plane, m (frame M), in [0.05, 1] (default 0.22).
+        plane_y_m: the virtual plane's Y, m (frame M), in [-1, 3] (default 0.2).
+        config: a :class:`pingpong.config.Config` (default ``Config()``, every key at its default).
+        first_index: row ``i`` is trial ``first_index + i`` of the run (its world seeded
+            ``trial_seed(seed, first_index + i)``): a run split into consecutive slices gives
+            the same trials as one call (tested; ``pingpong.sweep`` runs its chunks so).
         threads: worker threads (default: all cores), in [1, 256].
         chunk_size: run the trials this many at a time, each chunk in parallel with the GIL
             released (default: chunks of at least 8 per worker thread, at most 100 chunks). Trial ``i`` keeps its seed whatever the chunks: the results do
@@ -190,10 +247,12 @@ def run_trials(
     Raises:
         ValueError: wrong shapes, empty or non-finite states, implausible states, an unknown
             strategy, values out of range.
-        TypeError: non-numeric input, a ``progress`` that is not callable.
+        TypeError: non-numeric input, a ``config`` that is not a ``Config``, a ``progress``
+            that is not callable.
     """
     arr = as_float_array(states, "states", (None, 9))
-    name, noise, p_drop, p_out, h, y = _run_options(strategy, noise_mm, drop, outliers, height_m, plane_y_m)
+    cfg = _run_config(config, strategy, seed, noise_mm, drop, outliers, height_m, plane_y_m)
+    first = _index(first_index, "first_index")
     if threads is not None:
         if isinstance(threads, bool) or not isinstance(threads, (numbers.Integral, np.integer)):
             raise TypeError(f"threads must be an int or None, not {type(threads).__name__}")
@@ -204,7 +263,7 @@ def run_trials(
     if chunk is None:
         # Chunks keep Ctrl-C (checked between them) and the progress prompt.
         chunk = max(8 * (threads or _cores()), math.ceil(len(arr) / 100))
-    d = _core.run_trials(arr, name, _seed(seed), noise, p_drop, p_out, h, y, threads, chunk, progress)
+    d = _core.run_trials(arr, cfg.to_toml(), first, threads, chunk, progress)
     return TrialResults(
         summary=d["summary"],
         landing_xy=d["landing_xy"],
@@ -215,8 +274,10 @@ def run_trials(
         strike_xyz=d["strike_xyz"],
         hit_xyz=d["hit_xyz"],
         strike_error_m=d["strike_error_m"],
+        strike_time_error_s=d["strike_time_error_s"],
         verdict=list(d["verdict"]),
         miss_reason=list(d["miss_reason"]),
+        unreachable_reason=list(d["unreachable_reason"]),
         error=list(d["error"]),
     )
 
@@ -255,6 +316,7 @@ class TrialTrace:
     Attributes:
         strategy: the controller's strike strategy; ``height_m``, ``plane_y_m``: the
             fixed-height plane (Z_M) and the virtual plane (Y_M), m.
+        config: the whole run configuration the trial ran with.
         seed: the run's seed; ``index``: the trial's index in the run (its world is seeded
             ``trial_seed(seed, index)``, as row ``index`` of :func:`run_trials`).
         record: the trial's record: ``verdict, legal, in_play, reachable, landing_xy``
@@ -286,6 +348,7 @@ class TrialTrace:
     index: int
     height_m: float
     plane_y_m: float
+    config: Config
     record: TraceRecord
     t_s: FloatArray
     ball_xyz: FloatArray
@@ -322,15 +385,16 @@ class TrialTrace:
 
 def trace_trial(
     state: Any,
-    strategy: StrategyName = "fuzzy",
-    seed: int = 0,
+    strategy: StrategyName | None = None,
+    seed: int | None = None,
     index: int = 0,
-    noise_mm: float = DEFAULT_NOISE_MM,
-    drop: float = DEFAULT_DROP,
-    outliers: float = DEFAULT_OUTLIERS,
+    noise_mm: float | None = None,
+    drop: float | None = None,
+    outliers: float | None = None,
     *,
-    height_m: float = DEFAULT_HEIGHT_M,
-    plane_y_m: float = DEFAULT_PLANE_Y_M,
+    height_m: float | None = None,
+    plane_y_m: float | None = None,
+    config: Config | None = None,
 ) -> TrialTrace:
     """Runs one closed-loop trial and records every control tick (the GIL released).
 
@@ -345,7 +409,8 @@ def trace_trial(
         strategy: ``"fuzzy"``, ``"fixed-height"`` or ``"virtual-plane"`` (see :func:`run_trials`).
         seed: the run's seed, 0 <= seed < 2**64.
         index: the trial's index in the run, 0 <= index < 2**64.
-        noise_mm, drop, outliers, height_m, plane_y_m: as :func:`run_trials`.
+        noise_mm, drop, outliers, height_m, plane_y_m, config: as :func:`run_trials` (the
+            configuration with the arguments given in place of their keys).
 
     Returns:
         :class:`TrialTrace`.
@@ -356,20 +421,17 @@ def trace_trial(
         TypeError: non-numeric input, a non-integer seed or index.
     """
     arr = as_float_array(state, "state", (9,))
-    name, noise, p_drop, p_out, h, y = _run_options(strategy, noise_mm, drop, outliers, height_m, plane_y_m)
-    if isinstance(index, bool) or not isinstance(index, (numbers.Integral, np.integer)):
-        raise TypeError(f"index must be an int, not {type(index).__name__}")
-    if not 0 <= int(index) < 2**64:
-        raise ValueError(f"index must be in [0, 2**64), got {int(index)}")
-    run_seed = _seed(seed)
-    d = _core.trace_trial([float(v) for v in arr], name, run_seed, int(index), noise, p_drop, p_out, h, y)
+    cfg = _run_config(config, strategy, seed, noise_mm, drop, outliers, height_m, plane_y_m)
+    i = _index(index, "index")
+    d = _core.trace_trial([float(v) for v in arr], cfg.to_toml(), i)
     sel = d["selection"]
     return TrialTrace(
-        strategy=name,
-        seed=run_seed,
-        index=int(index),
-        height_m=h,
-        plane_y_m=y,
+        strategy=cfg.strategy.name,
+        seed=cfg.sim.seed,
+        index=i,
+        height_m=cfg.strategy.height_m,
+        plane_y_m=cfg.strategy.plane_y_m,
+        config=cfg,
         record=d["record"],
         t_s=d["t_s"],
         ball_xyz=d["ball"],

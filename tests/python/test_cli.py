@@ -184,15 +184,15 @@ def test_config_errors_name_the_key(text: str, key: str) -> None:
         config.loads(text)
 
 
-def test_settings_python_does_not_run_are_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    assert config.Config().not_passed_by_python() == []
-    assert config.loads("[vision]\nnoise_mm = 3\ndrop = 0.2\n").not_passed_by_python() == []
-    c = config.loads('[vision]\nmodel = "stereo"\nlatency_ms = 40\n[randomise]\nscale = 2\n')
-    assert c.not_passed_by_python() == ["vision.model", "vision.latency_ms", "randomise.scale"]
-    cfg = tmp_path / "c.toml"
-    cfg.write_text("[estimator]\ngate_chi2 = 9\n")
-    code, err = _exit_code(["trials", "--limit", "4", "--config", str(cfg)], capsys)
-    assert code == 2 and "estimator.gate_chi2: not run by python -m pingpong" in err
+def test_every_key_of_the_file_is_run(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # A key only the file reaches (not an option of the command) changes the trials.
+    outs = []
+    for name, text in (("a", ""), ("b", "[vision]\nlatency_ms = 39\n")):
+        cfg, out = tmp_path / f"{name}.toml", tmp_path / f"{name}.json"
+        cfg.write_text(text)
+        assert main(["trials", "--limit", "4", "--config", str(cfg), "--json", str(out), "--no-progress"]) == 0
+        outs.append(json.loads(out.read_text())["trials"]["strike_error_m"])
+    assert outs[0] != outs[1]
 
 
 def test_config_file_errors(tmp_path: Path) -> None:

@@ -337,7 +337,7 @@ def test_run_trials_results_are_consistent(rows: list[tuple[float, ...]], strate
 def test_run_trials_is_the_extension(strategy: str) -> None:
     rows = np.array([[0.03, 1.2, 0.15, -0.2, -5.5, 1.6, 0.0, 0.0, 0.0], [0.1, 1.3, 0.3, -0.2, -4.0, 2.0, -30.0, 4.0, 8.0]])
     r = sim.run_trials(rows, strategy, 3, threads=1)  # type: ignore[arg-type]
-    d = _core.run_trials(rows, strategy, 3, 2.0, 0.01, 0.005, 0.22, 0.2, 1)
+    d = _core.run_trials(rows, f'[sim]\nseed = 3\n[strategy]\nname = "{strategy}"\n', 0, 1)
     np.testing.assert_array_equal(r.landing_xy, d["landing_xy"])
     np.testing.assert_array_equal(r.returned, d["returned"])
     assert r.verdict == list(d["verdict"])

@@ -110,13 +110,15 @@ def test_bad_input_raises(kwargs: dict[str, object], exc: type[Exception]) -> No
 
 def test_the_extension_validates_too() -> None:
     with pytest.raises(ValueError, match="shape"):
-        _core.run_trials(np.zeros((2, 5)), "fuzzy", 0)
-    with pytest.raises(ValueError, match="strategy"):
-        _core.run_trials(SIX[:1], "nope", 0)
+        _core.run_trials(np.zeros((2, 5)))
+    with pytest.raises(ValueError, match="strategy.name"):
+        _core.run_trials(SIX[:1], '[strategy]\nname = "nope"\n')
     with pytest.raises(ValueError, match="NaN"):
-        _core.run_trials(np.full((1, 9), np.inf), "fuzzy", 0)
-    with pytest.raises(ValueError, match="drop"):
-        _core.run_trials(SIX[:1], "fuzzy", 0, 2.0, -0.1)
+        _core.run_trials(np.full((1, 9), np.inf))
+    with pytest.raises(ValueError, match="vision.drop"):
+        _core.run_trials(SIX[:1], "[vision]\ndrop = -0.1\n")
+    with pytest.raises(ValueError, match="unknown key"):
+        _core.run_trials(SIX[:1], "[sim]\nnoise_mm = 1\n")
 
 
 def test_wilson_interval() -> None:
@@ -124,3 +126,42 @@ def test_wilson_interval() -> None:
     assert lo == pytest.approx(0.4902, abs=1e-3) and hi == pytest.approx(0.9433, abs=1e-3)
     assert wilson_interval(0, 0) == (0.0, 1.0)
     assert wilson_interval(5, 5)[1] == 1.0
+
+
+def _same_trials(a: TrialResults, b: TrialResults) -> None:
+    for name in ("landing_xy", "landing_error_m", "strike_xyz", "hit_xyz", "strike_error_m", "strike_time_error_s", "returned", "reachable"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+    assert a.verdict == b.verdict and a.unreachable_reason == b.unreachable_reason
+
+
+def test_the_run_configuration_is_the_world(fuzzy: TrialResults) -> None:
+    from pingpong import config
+
+    # The arguments are keys of the configuration: the same trials either way.
+    cfg = config.loads("[sim]\nseed = 3\n[vision]\nnoise_mm = 3.5\n[strategy]\nname = 'fixed-height'\nheight_m = 0.25\n")
+    _same_trials(run_trials(SIX, config=cfg), run_trials(SIX, "fixed-height", 3, 3.5, height_m=0.25))
+    # An argument given replaces its key; the others keep the configuration's.
+    _same_trials(run_trials(SIX, "fuzzy", config=cfg), run_trials(SIX, "fuzzy", 3, 3.5))
+    # A key that only the configuration reaches changes the world.
+    late = run_trials(SIX, config=config.loads("[sim]\nseed = 3\n[vision]\nlatency_ms = 39\n"))
+    assert not np.array_equal(late.strike_error_m, fuzzy.strike_error_m, equal_nan=True)
+    # Unreachable reasons: exactly for the unreachable balls, counted by the summary.
+    assert [r is None for r in fuzzy.unreachable_reason] == list(fuzzy.reachable)
+    assert sum(r is not None for r in fuzzy.unreachable_reason) == sum(fuzzy.summary["unreachable_reasons"].values())
+    with pytest.raises(TypeError, match="config"):
+        run_trials(SIX, config={"sim": {"seed": 3}})  # type: ignore[arg-type]
+
+
+def test_a_run_in_slices_is_the_run_in_one(fuzzy: TrialResults) -> None:
+    head, tail = run_trials(SIX[:4], "fuzzy", 3), run_trials(SIX[4:], "fuzzy", 3, first_index=4)
+    for name in ("strike_error_m", "landing_xy", "strike_time_error_s"):
+        whole = getattr(fuzzy, name)
+        np.testing.assert_array_equal(np.concatenate([getattr(head, name), getattr(tail, name)]), whole, err_msg=name)
+    assert head.verdict + tail.verdict == fuzzy.verdict
+    # Another first index is other worlds.
+    other = run_trials(SIX[4:], "fuzzy", 3)
+    assert not np.array_equal(other.strike_error_m, tail.strike_error_m, equal_nan=True)
+    with pytest.raises(ValueError, match="first_index"):
+        run_trials(SIX, first_index=-1)
+    with pytest.raises(TypeError, match="first_index"):
+        run_trials(SIX, first_index=1.0)  # type: ignore[arg-type]

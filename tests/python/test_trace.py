@@ -169,10 +169,10 @@ def test_the_extension_validates_the_trace_too() -> None:
         _core.trace_trial([math.nan] * 9)
     with pytest.raises(ValueError, match="speed"):
         _core.trace_trial([0.0, 1.0, 0.3, 0.0, -50.0, 0.0, 0.0, 0.0, 0.0])
-    with pytest.raises(ValueError, match="strategy"):
-        _core.trace_trial(good, "nope")
-    with pytest.raises(ValueError, match="noise_mm"):
-        _core.trace_trial(good, "fuzzy", 0, 0, -1.0)
+    with pytest.raises(ValueError, match="strategy.name"):
+        _core.trace_trial(good, '[strategy]\nname = "nope"\n')
+    with pytest.raises(ValueError, match="vision.noise_mm"):
+        _core.trace_trial(good, "[vision]\nnoise_mm = -1.0\n")
     with pytest.raises((TypeError, ValueError)):
         _core.trace_trial(good[:8])
 
@@ -208,7 +208,7 @@ def test_chunk_and_progress_arguments() -> None:
     with pytest.raises(TypeError, match="progress"):
         run_trials(SIX[:1], progress=3)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="chunk"):
-        _core.run_trials(SIX[:1], "fuzzy", 0, chunk=0)
+        _core.run_trials(SIX[:1], chunk=0)
 
     def boom(done: int) -> None:
         raise RuntimeError(f"stop at {done}")

@@ -6,10 +6,9 @@ use std::time::Instant;
 
 use numpy::{PyArray1, PyArray2, PyReadonlyArray2, ndarray::Array2};
 use pingpong_core::ball::BallState;
-use pingpong_core::control::ControllerConfig;
 use pingpong_core::math::Vec3;
-use pingpong_core::strike::{DEFAULT_STRIKE_HEIGHT_M, Strategy};
-use pingpong_sim::SimConfig;
+use pingpong_core::strike::Strategy;
+use pingpong_sim::RunConfig;
 use pingpong_sim::states::{RealState, check_state};
 use pingpong_sim::trial::{Incoming, Summary, TrialRecord, TrialSetup, run_trials_from};
 use pyo3::exceptions::PyTypeError;
@@ -45,13 +44,6 @@ pub(crate) fn strategy_of(name: &str, height_m: f64, plane_y_m: f64) -> PyResult
             "strategy must be 'fuzzy', 'fixed-height' or 'virtual-plane', got {other:?}"
         ))),
     }
-}
-
-fn probability(x: f64, name: &str) -> PyResult<f64> {
-    if !(x.is_finite() && (0.0..=1.0).contains(&x)) {
-        return Err(value_error(format!("{name} must be in [0, 1], got {x}")));
-    }
-    Ok(x)
 }
 
 /// The rows of `states` as real incoming balls (the same checks as the state loader).
@@ -95,29 +87,14 @@ pub(crate) fn incoming_row(r: &[f64; 9], id: u64, name: &str) -> PyResult<Incomi
     Ok(Incoming::Real(RealState { id, state }))
 }
 
-/// The trials' setup: the default world with the camera's noise (σ per axis, mm), drop and
-/// outlier probabilities, the default controller with the named strategy.
-pub(crate) fn setup_of(
-    strategy: &str,
-    noise_mm: f64,
-    drop: f64,
-    outliers: f64,
-    height_m: f64,
-    plane_y_m: f64,
-) -> PyResult<TrialSetup> {
-    let strat = strategy_of(strategy, height_m, plane_y_m)?;
-    if !(noise_mm.is_finite() && (0.0..=500.0).contains(&noise_mm)) {
-        return Err(value_error(format!(
-            "noise_mm must be in [0, 500] mm, got {noise_mm}"
-        )));
-    }
-    let mut sim = SimConfig::default();
-    sim.vision.noise_sigma_m = [noise_mm * 1e-3; 3];
-    sim.vision.drop_probability = probability(drop, "drop")?;
-    sim.vision.outlier_probability = probability(outliers, "outliers")?;
-    Ok(TrialSetup::new(sim, ControllerConfig::default())
-        .map_err(|e| value_error(e.to_string()))?
-        .with_strategy(strat))
+/// The trials' setup of a run configuration (TOML text, parsed and validated by
+/// `RunConfig::from_toml`, `docs/config.md`): its world, its controller with the strategy of
+/// `[strategy]`, and the run's seed `[sim] seed`.
+pub(crate) fn setup_of(config: &str) -> PyResult<(TrialSetup, u64)> {
+    let c = RunConfig::from_toml(config).map_err(|e| value_error(format!("config: {e}")))?;
+    let setup = TrialSetup::new(c.sim_config(), c.controller_config())
+        .map_err(|e| value_error(e.to_string()))?;
+    Ok((setup, c.sim.seed))
 }
 
 fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
@@ -162,37 +139,32 @@ fn rows<const K: usize>(py: Python<'_>, v: Vec<[f64; K]>) -> PyResult<Bound<'_, 
     Ok(PyArray2::from_owned_array(py, arr))
 }
 
-/// Runs one closed-loop trial per row of `states` (position, velocity, spin; frame T; SI)
-/// with the named strategy, in parallel (rayon, all cores unless `threads`), the GIL
-/// released. With `chunk`, the trials run `chunk` at a time (trial `i` keeps its seed
-/// `trial_seed(seed, i)`: the results do not depend on it) and `progress(done)` is called
-/// with the GIL held after each chunk; Ctrl-C is checked between chunks. Returns a dict: `summary` (the sim's `Summary`), and per trial `landing_xy`
-/// (n, 2), `landing_error_m`, `returned`, `reachable`, `in_play`, `strike_xyz` (n, 3: the
-/// controller's predicted strike point, frame T), `hit_xyz` (n, 3: the actual contact),
-/// `strike_error_m` (NaN where none), `verdict` and `miss_reason` (None for a legal return)
-/// and `error` (None, or why the trial could not run).
+/// Runs one closed-loop trial per row of `states` (position, velocity, spin; frame T; SI) in
+/// the world and with the controller of the run configuration `config` (TOML text, every key
+/// of `docs/config.md`: the strategy is `[strategy] name`, the run's seed `[sim] seed`), in
+/// parallel (rayon, all cores unless `threads`), the GIL released. Row `i` is trial
+/// `first_index + i` of the run (its seed `trial_seed(seed, first_index + i)`), so a run split
+/// into consecutive slices gives the same trials as one call. With `chunk`, the trials run
+/// `chunk` at a time (the results do not depend on it) and `progress(done)` is called with
+/// the GIL held after each chunk; Ctrl-C is checked between chunks. Returns a dict: `summary`
+/// (the sim's `Summary`), and per trial `landing_xy` (n, 2), `landing_error_m`, `returned`,
+/// `reachable`, `in_play`, `strike_xyz` (n, 3: the controller's predicted strike point, frame
+/// T), `hit_xyz` (n, 3: the actual contact), `strike_error_m` and `strike_time_error_s`
+/// (actual − predicted hit time; NaN where none), `verdict` and `miss_reason` (None for a
+/// legal return), `unreachable_reason` (the oracle's, None for a reachable ball) and `error`
+/// (None, or why the trial could not run).
 #[pyfunction]
-#[pyo3(signature = (
-    states, strategy = "fuzzy", seed = 0, noise_mm = 2.0, drop = 0.01, outliers = 0.005,
-    height_m = DEFAULT_STRIKE_HEIGHT_M, plane_y_m = 0.2, threads = None, chunk = None,
-    progress = None
-))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (states, config = "", first_index = 0, threads = None, chunk = None, progress = None))]
 pub fn run_trials<'py>(
     py: Python<'py>,
     states: PyReadonlyArray2<'py, f64>,
-    strategy: &str,
-    seed: u64,
-    noise_mm: f64,
-    drop: f64,
-    outliers: f64,
-    height_m: f64,
-    plane_y_m: f64,
+    config: &str,
+    first_index: u64,
     threads: Option<usize>,
     chunk: Option<usize>,
     progress: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let setup = setup_of(strategy, noise_mm, drop, outliers, height_m, plane_y_m)?;
+    let (setup, seed) = setup_of(config)?;
     if let Some(t) = threads
         && !(1..=256).contains(&t)
     {
@@ -221,7 +193,7 @@ pub fn run_trials<'py>(
         .chunks(chunk.unwrap_or(incoming.len()).max(1))
         .enumerate()
     {
-        let first = (k * chunk.unwrap_or(0)) as u64;
+        let first = first_index.saturating_add((k * chunk.unwrap_or(0)) as u64);
         let r = py.detach(|| pool.install(|| run_trials_from(&setup, seed, first, part, &|_| {})));
         results.extend(r);
         if let Some(p) = &progress {
@@ -240,7 +212,12 @@ pub fn run_trials<'py>(
         Vec::with_capacity(n),
         Vec::with_capacity(n),
     );
-    let (mut landing_err, mut strike_err) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let (mut landing_err, mut strike_err, mut strike_dt) = (
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+    );
+    let mut unreachable: Vec<Option<&'static str>> = Vec::with_capacity(n);
     let (mut returned, mut reachable, mut in_play) = (
         Vec::with_capacity(n),
         Vec::with_capacity(n),
@@ -256,6 +233,8 @@ pub fn run_trials<'py>(
                 strike_xyz.push(r.strike.map_or(nan3, |s| s.predicted_pos));
                 hit_xyz.push(r.strike.and_then(|s| s.actual_pos).unwrap_or(nan3));
                 strike_err.push(r.strike.and_then(|s| s.error_m).unwrap_or(f64::NAN));
+                strike_dt.push(r.strike.and_then(|s| s.time_error_s).unwrap_or(f64::NAN));
+                unreachable.push((!r.reachable).then_some(r.oracle.reason));
                 returned.push(r.legal);
                 reachable.push(r.reachable);
                 in_play.push(r.in_play);
@@ -270,6 +249,8 @@ pub fn run_trials<'py>(
                 strike_xyz.push(nan3);
                 hit_xyz.push(nan3);
                 strike_err.push(f64::NAN);
+                strike_dt.push(f64::NAN);
+                unreachable.push(None);
                 returned.push(false);
                 reachable.push(false);
                 in_play.push(false);
@@ -299,8 +280,10 @@ pub fn run_trials<'py>(
     d.set_item("strike_xyz", rows(py, strike_xyz)?)?;
     d.set_item("hit_xyz", rows(py, hit_xyz)?)?;
     d.set_item("strike_error_m", PyArray1::from_vec(py, strike_err))?;
+    d.set_item("strike_time_error_s", PyArray1::from_vec(py, strike_dt))?;
     d.set_item("verdict", verdict)?;
     d.set_item("miss_reason", miss)?;
+    d.set_item("unreachable_reason", unreachable)?;
     d.set_item("error", errors)?;
     Ok(d)
 }

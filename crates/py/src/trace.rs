@@ -2,7 +2,6 @@
 //! `trace::trace_trial`, the same trial as `run_trials` runs (`crates/sim/src/trace.rs`).
 
 use numpy::{PyArray1, PyArray2, ndarray::Array2};
-use pingpong_core::strike::DEFAULT_STRIKE_HEIGHT_M;
 use pingpong_sim::trace::{TrialTrace, trace_trial as sim_trace};
 use pingpong_sim::trial::StrikeComparison;
 use pyo3::prelude::*;
@@ -98,33 +97,24 @@ fn trace_dict<'py>(py: Python<'py>, tr: &TrialTrace) -> PyResult<Bound<'py, PyDi
     Ok(d)
 }
 
-/// Runs trial `index` of a run seeded `seed` on one incoming ball `state` (position,
-/// velocity, spin; frame T; SI) exactly as `run_trials` runs row `index` of its states, the
-/// GIL released, and records every control tick. Returns a dict: `record` (verdict, legal,
-/// reachable, landing, the strike against the actual hit, ...), per tick `t_s` (n,), `ball`
-/// (n, 3, frame T, NaN without a ball), `frames_delivered` (n,), `planned_pos`,
-/// `planned_vel`, `executed_pos`, `executed_vel` (n, 5: X, Y, Z, S, P, frame M), `frames`
-/// (m, 4: t_s, x, y, z of every delivered frame), `plan_t_s` and `selection` (None, or the
-/// strategy's evaluation behind the last plan with its tick's `t_s`).
+/// Runs trial `index` of a run on one incoming ball `state` (position, velocity, spin; frame
+/// T; SI) in the world and with the controller of the run configuration `config` (TOML text,
+/// as `run_trials`; the run's seed is `[sim] seed`) exactly as `run_trials` runs row `index`
+/// of its states, the GIL released, and records every control tick. Returns a dict: `record`
+/// (verdict, legal, reachable, landing, the strike against the actual hit, ...), per tick
+/// `t_s` (n,), `ball` (n, 3, frame T, NaN without a ball), `frames_delivered` (n,),
+/// `planned_pos`, `planned_vel`, `executed_pos`, `executed_vel` (n, 5: X, Y, Z, S, P, frame
+/// M), `frames` (m, 4: t_s, x, y, z of every delivered frame), `plan_t_s` and `selection`
+/// (None, or the strategy's evaluation behind the last plan with its tick's `t_s`).
 #[pyfunction]
-#[pyo3(signature = (
-    state, strategy = "fuzzy", seed = 0, index = 0, noise_mm = 2.0, drop = 0.01,
-    outliers = 0.005, height_m = DEFAULT_STRIKE_HEIGHT_M, plane_y_m = 0.2
-))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (state, config = "", index = 0))]
 pub fn trace_trial<'py>(
     py: Python<'py>,
     state: [f64; 9],
-    strategy: &str,
-    seed: u64,
+    config: &str,
     index: u64,
-    noise_mm: f64,
-    drop: f64,
-    outliers: f64,
-    height_m: f64,
-    plane_y_m: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let setup = setup_of(strategy, noise_mm, drop, outliers, height_m, plane_y_m)?;
+    let (setup, seed) = setup_of(config)?;
     let incoming = incoming_row(&state, index, "state")?;
     let tr = py
         .detach(|| sim_trace(&setup, seed, index, &incoming))
