@@ -115,7 +115,8 @@ impl<T: Real> AxisLimits<T> {
     }
 
     /// Checks: every value finite, `min < max`, `vel_max`, `acc_max` (and `jerk_max` when
-    /// set) strictly positive. `name` is the error's payload.
+    /// set) strictly positive. `name` is the error's payload. Without the `jerk` feature a
+    /// `jerk_max` is refused (`OutOfRange`).
     pub fn validate(&self, name: &'static str) -> Result<(), InputError> {
         check_finite(self.min, name)?;
         check_finite(self.max, name)?;
@@ -125,6 +126,11 @@ impl<T: Real> AxisLimits<T> {
         check_positive(self.vel_max, name)?;
         check_positive(self.acc_max, name)?;
         if let Some(j) = self.jerk_max {
+            if cfg!(not(feature = "jerk")) {
+                return Err(InputError::OutOfRange(
+                    "jerk_max (this build has no `jerk` feature)",
+                ));
+            }
             check_positive(j, name)?;
         }
         // The planner squares velocities and divides by accelerations: keep it far from

@@ -9,7 +9,7 @@ use core::fmt::Write;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hio};
 use pingpong_core::control::ControllerConfig;
-use pingpong_core::control::replay::replay;
+use pingpong_core::control::replay::{replay, write_u64};
 
 /// The recorded frames (see `pingpong_core::control::replay` for the format).
 static FRAMES: &[u8] = include_bytes!("../frames.bin");
@@ -34,11 +34,20 @@ fn main() -> ! {
     let mut out = HostOut(stdout);
     match replay(ControllerConfig::<f32>::default(), FRAMES, 1000, &mut out) {
         Ok(s) => {
-            let _ = writeln!(
-                out,
-                "done frames={} ticks={} plans={} hits={}",
-                s.frames, s.ticks, s.plans, s.hits
-            );
+            // `write_u64`, not `writeln!`: no `core::fmt` machinery in the image.
+            let summary = [
+                ("done frames=", u64::from(s.frames)),
+                (" ticks=", s.ticks),
+                (" plans=", u64::from(s.plans)),
+                (" hits=", u64::from(s.hits)),
+            ];
+            let _ = summary
+                .iter()
+                .try_for_each(|&(label, n)| {
+                    out.write_str(label)?;
+                    write_u64(&mut out, n)
+                })
+                .and_then(|()| out.write_str("\n"));
             debug::exit(debug::EXIT_SUCCESS);
         }
         Err(_) => debug::exit(debug::EXIT_FAILURE),

@@ -73,17 +73,81 @@ fn event_name(e: Option<ControlEvent>) -> &'static str {
 }
 
 fn line<T: Real, W: Write>(out: &mut W, tick: u64, c: &Commands<T>) -> core::fmt::Result {
-    write!(
-        out,
-        "{tick} {} {} {}",
-        phase_name(c.phase),
-        c.plan_id,
-        event_name(c.event)
-    )?;
+    write_u64(out, tick)?;
+    out.write_char(' ')?;
+    out.write_str(phase_name(c.phase))?;
+    out.write_char(' ')?;
+    write_u64(out, u64::from(c.plan_id))?;
+    out.write_char(' ')?;
+    out.write_str(event_name(c.event))?;
     for a in &c.reference {
-        write!(out, " {:.6}", crate::math::to_f64(a.pos))?;
+        out.write_char(' ')?;
+        write_micro(out, a.pos)?;
     }
-    writeln!(out)
+    out.write_char('\n')
+}
+
+/// Writes `n` in decimal. The replay's lines use only this and [`write_micro`], no
+/// `write!`: the firmware then links none of `core::fmt`'s formatting machinery
+/// (`fmt::write`, `Formatter`, the float printers: about 10 KiB of flash).
+pub fn write_u64<W: Write>(out: &mut W, n: u64) -> core::fmt::Result {
+    // u64::MAX has 20 digits.
+    let mut digits = [b'0'; 20];
+    let mut rest = n;
+    let mut start = digits.len();
+    for d in digits.iter_mut().rev() {
+        // `rest % 10 < 10`: the cast cannot truncate.
+        *d = b'0' + (rest % 10) as u8;
+        rest /= 10;
+        start -= 1;
+        if rest == 0 {
+            break;
+        }
+    }
+    digits
+        .iter()
+        .skip(start)
+        .try_for_each(|&d| out.write_char(char::from(d)))
+}
+
+/// Writes `x` with six decimals (`-0.123457`), rounded to the nearest 1e-6 in `T`, as a
+/// sign, an integer and a zero-padded fraction: integer formatting only, so that the
+/// firmware links none of `core::fmt`'s float machinery (≈ 10 KiB of flash). NaN is
+/// `NaN`, ±∞ is `inf`/`-inf`, and a magnitude ≥ 1e9 (never an axis position) `overflow`.
+fn write_micro<T: Real, W: Write>(out: &mut W, x: T) -> core::fmt::Result {
+    if !x.is_finite() {
+        // NaN compares false both ways.
+        let name = if x > T::zero() {
+            "inf"
+        } else if x < T::zero() {
+            "-inf"
+        } else {
+            "NaN"
+        };
+        return out.write_str(name);
+    }
+    if x.abs() >= lit(1.0e9) {
+        return out.write_str("overflow");
+    }
+    let micro = (x * lit(1.0e6)).round();
+    // |micro| < 1e15: exact in f64 and in i64 (`as` saturates, never panics).
+    let m = crate::math::to_f64(micro) as i64;
+    if m < 0 {
+        out.write_char('-')?;
+    }
+    let u = m.unsigned_abs();
+    write_u64(out, u / 1_000_000)?;
+    out.write_char('.')?;
+    // Six digits with leading zeros: 1_000_000 + frac has seven, the first a `1`.
+    let mut frac = [0u8; 7];
+    let mut rest = 1_000_000 + u % 1_000_000;
+    for d in frac.iter_mut().rev() {
+        *d = b'0' + (rest % 10) as u8;
+        rest /= 10;
+    }
+    frac.iter()
+        .skip(1)
+        .try_for_each(|&d| out.write_char(char::from(d)))
 }
 
 /// Replays `frames` through a controller built from `cfg`, ticking every `tick_us` from
@@ -141,4 +205,50 @@ pub fn replay<T: Real, W: Write>(
     }
     summary.ticks = tick;
     Ok(summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::write_micro;
+    use std::string::String;
+
+    fn fixed<T: crate::math::Real>(x: T) -> String {
+        let mut s = String::new();
+        write_micro(&mut s, x).expect("a String takes every write");
+        s
+    }
+
+    #[test]
+    fn six_decimals_like_the_float_formatter() {
+        for x in [
+            0.0,
+            1.5,
+            -0.25,
+            0.123_456_7,
+            -1.234_567_8,
+            0.000_000_4,
+            123.456_789_4,
+        ] {
+            let want = std::format!("{x:.6}");
+            let want = if want == "-0.000000" {
+                "0.000000".into()
+            } else {
+                want
+            };
+            assert_eq!(fixed(x), want, "{x}");
+        }
+        assert_eq!(fixed(-1.234_567_8_f32), "-1.234568");
+        assert_eq!(fixed(f64::NAN), "NaN");
+        assert_eq!(fixed(f64::NEG_INFINITY), "-inf");
+        assert_eq!(fixed(2.0e9_f32), "overflow");
+    }
+
+    #[test]
+    fn integers_like_display() {
+        for n in [0, 7, 10, 1234, u64::MAX] {
+            let mut s = String::new();
+            super::write_u64(&mut s, n).expect("a String takes every write");
+            assert_eq!(s, std::format!("{n}"));
+        }
+    }
 }

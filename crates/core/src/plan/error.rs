@@ -1,6 +1,7 @@
 //! The error of the planning stage.
 
 use crate::error::InputError;
+#[cfg(feature = "yang")]
 use crate::math::Real;
 
 /// Why a planner refused its parameters or its input.
@@ -50,11 +51,13 @@ impl From<InputError> for PlanError {
 }
 
 /// Checks that `x` is finite and `> 0` ([`crate::error`], in this stage's error).
+#[cfg(feature = "yang")]
 pub(crate) fn check_positive<T: Real>(x: T, name: &'static str) -> Result<(), PlanError> {
     Ok(crate::error::check_positive(x, name)?)
 }
 
 /// Checks that `x` is finite and in `[lo, hi]`.
+#[cfg(feature = "yang")]
 pub(crate) fn check_range<T: Real>(
     x: T,
     lo: T,

@@ -14,15 +14,22 @@
 //!   (`axis_profile.rs`) and, with jerk limits, jerk-limited profiles (`jerk_profile.rs`);
 //!   `TimeInfeasible` gives the earliest feasible time;
 //! - [`PlanError`]: the stage's error.
+//!
+//! Cargo features (both default): `yang` (the paper-mode planner, [`Path`] and
+//! [`SpeedProfile`]) and `jerk` (the jerk-limited profiles); the firmware builds without them.
 
 mod axis_profile;
 mod error;
+#[cfg(feature = "jerk")]
 mod jerk_profile;
+#[cfg(feature = "yang")]
 mod path;
 mod strike_plan;
+#[cfg(feature = "yang")]
 mod yang;
 
 pub use error::PlanError;
+#[cfg(feature = "yang")]
 pub use path::{
     PATH_CAPACITY, PROFILE_CAPACITY, Path, PathPoint, Segment, SegmentGeom, SpeedPhase,
     SpeedProfile, TimeSample, Turn, wrap_angle,
@@ -31,4 +38,5 @@ pub use strike_plan::{
     DEFAULT_FOLLOW_THROUGH_S, DEFAULT_HOME, STRIKE_PIECES, StrikeInput, StrikeTrajectory,
     check_strike, plan_stop, plan_strike, plan_strike_into,
 };
+#[cfg(feature = "yang")]
 pub use yang::{Infeasibility, YangMode, YangParams, YangPlan, yang_plan};

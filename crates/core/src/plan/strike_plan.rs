@@ -501,6 +501,7 @@ pub fn check_strike<T: Real>(
     limits: &GantryLimits<T>,
 ) -> Result<(), PlanError> {
     limits.validate()?;
+    #[cfg(feature = "jerk")]
     if limits.axes.iter().any(|a| a.jerk_max.is_some()) {
         let mut scratch = StrikeTrajectory::default();
         return jerk::plan_strike_jerk_into(input, limits, &mut scratch);
@@ -545,6 +546,7 @@ pub fn plan_strike_into<T: Real>(
     out: &mut StrikeTrajectory<T>,
 ) -> Result<(), PlanError> {
     limits.validate()?;
+    #[cfg(feature = "jerk")]
     if limits.axes.iter().any(|a| a.jerk_max.is_some()) {
         return jerk::plan_strike_jerk_into(input, limits, out);
     }
@@ -623,7 +625,10 @@ pub fn plan_stop<T: Real>(
         let mut t = T::zero();
         match lim.jerk_max {
             None => push_brake(traj, &mut s, &mut t, lim)?,
+            #[cfg(feature = "jerk")]
             Some(j) => jerk::push_brake_jerk(traj, &mut s, &mut t, cur.acc, lim, j)?,
+            #[cfg(not(feature = "jerk"))]
+            Some(_) => return Err(NO_JERK),
         }
         s.vel = T::zero();
         s.acc = T::zero();
@@ -635,7 +640,10 @@ pub fn plan_stop<T: Real>(
             }
             match lim.jerk_max {
                 None => push_rest_to_rest(traj, &mut s, &mut t, *target, lim)?,
+                #[cfg(feature = "jerk")]
                 Some(j) => jerk::push_home(traj, &mut s, &mut t, *target, lim, j)?,
+                #[cfg(not(feature = "jerk"))]
+                Some(_) => return Err(NO_JERK),
             }
         }
         if traj.is_empty() {
@@ -685,8 +693,14 @@ fn push_hold<T: Real>(
         .map_err(|_| PlanError::Infeasible("piece capacity of the strike trajectory"))
 }
 
+#[cfg(feature = "jerk")]
 #[path = "strike_plan_jerk.rs"]
 mod jerk;
+
+/// A jerk limit in a build without the `jerk` feature (refused before: by
+/// [`GantryLimits::validate`]).
+#[cfg(not(feature = "jerk"))]
+const NO_JERK: PlanError = PlanError::InvalidInput("jerk limits need the `jerk` feature");
 
 #[cfg(test)]
 #[path = "strike_plan_tests.rs"]

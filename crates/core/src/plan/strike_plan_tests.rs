@@ -622,12 +622,13 @@ fn invalid_inputs_are_typed_errors() {
         plan_strike(&bad, &limits),
         Err(PlanError::InvalidInput(_))
     ));
-    // Jerk limits are planned (strike_plan_jerk_tests.rs), not refused.
+    // Jerk limits are planned (strike_plan_jerk_tests.rs) with the `jerk` feature, refused
+    // as out of range without it.
     let jerk = limits.with_jerk_max([Some(1000.0); AXES]);
-    assert!(!matches!(
-        plan_strike(&ok, &jerk),
-        Err(PlanError::OutOfRange(_))
-    ));
+    assert_eq!(
+        matches!(plan_strike(&ok, &jerk), Err(PlanError::OutOfRange(_))),
+        cfg!(not(feature = "jerk"))
+    );
     let broken = limits.with_axis(Axis::X, AxisLimits::new(0.0, 1.0, 0.0, 1.0));
     assert!(matches!(
         plan_strike(&ok, &broken),
