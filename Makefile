@@ -54,7 +54,12 @@ firmware: thumb qemu
 python-build: venv
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet
 
-python-test: python-build
+# Ray (the sweep's optional backend, `pip install .[ray]`) for its test only: not in the demo's venv.
+$(VENV)/.ray: $(VENV)/.installed
+	$(PIP) install --quiet "ray>=2.9"
+	touch $@
+
+python-test: python-build $(VENV)/.ray
 	$(PY) -m pytest -q tests/python
 	$(VENV)/bin/mypy --strict python/pingpong
 	$(PY) -m mypy.stubtest pingpong._core

@@ -1,9 +1,11 @@
-"""The pingpong command line: ``python -m pingpong demo|trials|plan|plot|eval-prediction`` (also ``pingpong``).
+"""The pingpong command line: ``python -m pingpong demo|trials|sweep|plan|plot|eval-prediction`` (also ``pingpong``).
 
 - ``demo``: the README's main job (a simulated match of real incoming balls per strategy,
   then the predictor); summary table and PNGs under ``--out``.
 - ``trials``: the closed-loop trials of one strategy; prints the summary, ``--json`` saves it
   with the per-trial arrays.
+- ``sweep``: the trials over a grid of run configurations (``--grid FILE``, ``docs/sweep.md``),
+  in chunks on every core or on Ray; resumable; ``summary.json``, ``cells.csv`` and figures in ``--out``.
 - ``plan``: one strike plan from home at rest; prints it, ``--out`` plots the X/Y/Z axes.
 - ``plot``: the return-rate and landing figures from saved ``trials --json`` files.
 - ``eval-prediction``: the predictor on recorded flights (``--tracks FILE``, CSV or JSON): the
@@ -25,6 +27,7 @@ import argparse
 import json
 import math
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -120,6 +123,16 @@ def _output_path(text: str) -> Path:
     return Path(text)
 
 
+def _ray_address(text: str) -> str:
+    if text == "auto":
+        return text
+    rest = text.removeprefix("ray://")
+    host, sep, port = rest.rpartition(":")
+    if not sep or not host or not port.isdigit() or not 1 <= int(port) <= 65535:
+        raise argparse.ArgumentTypeError(f"auto, HOST:PORT or ray://HOST:PORT, got {text!r}")
+    return text
+
+
 def _existing_file(text: str) -> Path:
     p = Path(text)
     if not p.is_file():
@@ -169,6 +182,14 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--out", type=_output_path, default=None, metavar="PNG", help="plot the X/Y/Z positions and speeds into PNG")
 
+    w = sub.add_parser("sweep", help="closed-loop trials over a grid of run configurations (docs/sweep.md); resumable")
+    w.add_argument("--grid", type=_existing_file, required=True, metavar="GRID", help="the grid file, TOML: [run] fixed settings, [grid] the factors")
+    w.add_argument("--out", type=_output_path, required=True, metavar="DIR", help="folder for summary.json, cells.csv, the figures and the finished chunks (created if missing; its parent must exist)")
+    w.add_argument("--backend", choices=("local", "ray"), default="local", help="local: a thread per core (default); ray: Ray tasks (pip install '.[ray]')")
+    w.add_argument("--address", type=_ray_address, default=None, metavar="auto|HOST:PORT", help="the Ray cluster (default: a local Ray started for the run)")
+    w.add_argument("--workers", type=_positive_int, default=None, metavar="N", help="local: chunks run at once (default: one per core)")
+    w.add_argument("--no-progress", action="store_true", help=_NO_PROGRESS_HELP)
+
     q = sub.add_parser("plot", help="return-rate and landing figures from saved `trials --json` files")
     q.add_argument("--json", type=_existing_file, nargs="+", required=True, metavar="FILE", help="one or more trials JSON files")
     q.add_argument("--out", type=_output_path, default=Path("out"), metavar="DIR", help="folder for the PNGs (default out)")
@@ -198,7 +219,7 @@ def _outputs(
     parser: argparse.ArgumentParser,
     inputs: list[Path | None],
     outputs: list[Path | None],
-    figures: tuple[Path | None, ...] | list[Path | None] = (),
+    figures: Sequence[Path | None] = (),
 ) -> None:
     """Checks a command's outputs before any work (``pingpong._files``); a usage error if one breaks a rule."""
     try:
@@ -306,6 +327,64 @@ def _trials(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         }  # fmt: skip
         _write(parser, args.json, json.dumps(_jsonable(record), indent=1, allow_nan=False) + "\n")
         print(f"wrote {args.json}")
+    return 0
+
+
+def _sweep(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    from pingpong import _progress, plot, sweep
+
+    if args.address is not None and args.backend != "ray":
+        parser.error("--address is for --backend ray")
+    if args.backend == "ray" and not sweep.ray_available():
+        parser.error(sweep.RAY_HINT)
+    try:
+        grid = sweep.load_grid(args.grid)
+    except (OSError, ValueError) as e:
+        parser.error(f"--grid: {e}")
+    out: Path = args.out
+    if out.exists() and not out.is_dir():
+        parser.error(f"--out {out}: not a directory")
+    if not out.exists():
+        if not out.parent.is_dir():
+            parser.error(f"--out {out}: its parent directory does not exist")
+        try:
+            out.mkdir()
+        except OSError as e:
+            parser.error(f"--out {out}: {e.strerror or e}")
+    figures = sweep.figure_paths(grid, out)
+    summary_path, table_path = out / "summary.json", out / "cells.csv"
+    _outputs(parser, list(grid.inputs()), [summary_path, table_path, *figures], figures=figures)
+    n_chunks = len(grid.chunks())
+    print(f"sweep {args.grid}: {len(grid.cells)} cells, {n_chunks} chunks of up to {grid.chunk} trials, backend {args.backend}")
+    with _progress.bar(0, "sweep", not args.no_progress, unit="trial") as bar:
+
+        def moved(done: int, total: int) -> None:
+            bar.total = total
+            bar.update(done - bar.n)
+
+        try:
+            result = sweep.run_sweep(grid, out, args.backend, args.address, args.workers, progress=moved)
+        except sweep.GridError as e:
+            parser.error(str(e))
+        except OSError as e:
+            parser.exit(1, f"{parser.prog}: error: cannot write a chunk in {out}: {e.strerror or e}\n")
+    print(f"chunks: {result.ran} run, {result.skipped} found finished in {out / 'chunks'}")
+    for c in result.cells:
+        lo, hi = c["return_rate_reachable_ci95"]
+        label = ", ".join(f"{f} {c[f]}" for f in grid.factors)
+        print(
+            f"  {label}: {c['returned_reachable']}/{c['reachable']} = {100 * c['return_rate_reachable']:.1f} % "
+            f"[{100 * lo:.1f}, {100 * hi:.1f}], landing {demo._mm(c['median_landing_error_m'])}, "
+            f"strike {demo._mm(c['median_strike_error_m'])}"
+        )
+    _write(parser, summary_path, sweep.summary_json(result))
+    _write(parser, table_path, sweep.table_csv(result))
+    try:
+        written = plot.sweep_figures(grid.factors, result.cells, figures)
+    except OSError as e:
+        parser.exit(1, f"{parser.prog}: error: cannot write a figure in {out}: {e.strerror or e}\n")
+    for p in [summary_path, table_path, *written]:
+        print(f"wrote {p}")
     return 0
 
 
@@ -499,6 +578,8 @@ def _main(argv: list[str] | None = None) -> int:
         return _trials(parser, args)
     if args.command == "plan":
         return _plan(parser, args)
+    if args.command == "sweep":
+        return _sweep(parser, args)
     if args.command == "plot":
         return _plot(parser, args)
     if args.command == "eval-prediction":

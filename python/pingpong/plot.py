@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numbers
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -467,3 +467,87 @@ def strike_candidates_figure(traces: Mapping[str, Any], path: Path) -> Path:
     plt.close(fig)
     return path
 
+
+
+def _pooled(cells: Sequence[Mapping[str, Any]], by: list[str]) -> dict[tuple[Any, ...], tuple[int, int]]:
+    """Returns of the reachable balls and reachable balls summed over the cells per value of ``by``."""
+    out: dict[tuple[Any, ...], tuple[int, int]] = {}
+    for c in cells:
+        k = tuple(c[f] for f in by)
+        a, b = out.get(k, (0, 0))
+        out[k] = (a + int(c["returned_reachable"]), b + int(c["reachable"]))
+    return out
+
+
+def _axis_values(values: list[Any]) -> tuple[list[float], list[str] | None]:
+    """Numeric factor values on a numeric axis; others (strategies, paths) as categories."""
+    if all(isinstance(v, numbers.Real) and not isinstance(v, bool) for v in values):
+        return [float(v) for v in values], None
+    return [float(i) for i in range(len(values))], [str(v) for v in values]
+
+
+def sweep_figures(factors: Mapping[str, list[Any]], cells: Sequence[Mapping[str, Any]], paths: Sequence[Path]) -> list[Path]:
+    """A sweep's figures (``pingpong.sweep.figure_paths`` names them): the return rate of the
+    reachable balls against each factor with more than one value, pooled over the other factors
+    (one line per strategy when the strategy is another factor), with 95 % Wilson intervals;
+    and a heat map of the first two such factors."""
+    from pingpong.sim import wilson_interval
+
+    plt = _pyplot()
+    varied = [f for f, v in factors.items() if len(v) > 1]
+    written = []
+    for f, path in zip(varied, paths):
+        fig, ax = plt.subplots(figsize=(6.5, 4))
+        groups = ["strategy"] if "strategy" in factors and f != "strategy" else []
+        pooled = _pooled(cells, [f, *groups])
+        xs, ticks = _axis_values(factors[f])
+        lines = [()] if not groups else [(s,) for s in factors["strategy"]]
+        for i, g in enumerate(lines):
+            rate, lo, hi = [], [], []
+            for v in factors[f]:
+                a, b = pooled[(v, *g)]
+                iv = wilson_interval(a, b)
+                rate.append(100 * _rate_or_nan(a, b))
+                lo.append(100 * iv[0])
+                hi.append(100 * iv[1])
+            r = np.array(rate)
+            shift = 0.0 if ticks is None else (i - (len(lines) - 1) / 2) * 0.08
+            ax.errorbar(np.array(xs) + shift, r, yerr=np.clip([r - np.array(lo), np.array(hi) - r], 0.0, None), marker="o", capsize=3,
+                        label=str(g[0]) if g else None)  # fmt: skip
+        if ticks is not None:
+            ax.set_xticks(xs, ticks)
+        ax.set_xlabel(f)
+        ax.set_ylabel("legal returns of the reachable balls (%)")
+        ax.set_title(f"Return rate against {f} (95 % Wilson intervals)")
+        ax.grid(alpha=0.3)
+        if groups:
+            ax.legend(fontsize=8)
+        fig.tight_layout()
+        _files.save_figure(fig, path, dpi=110)
+        plt.close(fig)
+        written.append(path)
+    if len(varied) >= 2 and len(paths) > len(varied):
+        fa, fb = varied[0], varied[1]
+        pooled = _pooled(cells, [fa, fb])
+        grid = np.array([[100 * _rate_or_nan(*pooled[(a, b)]) for b in factors[fb]] for a in factors[fa]])
+        fig, ax = plt.subplots(figsize=(1.2 * len(factors[fb]) + 3, 0.6 * len(factors[fa]) + 2.5))
+        im = ax.imshow(grid, cmap="viridis", vmin=max(0.0, float(np.nanmin(grid)) - 5) if np.isfinite(grid).any() else 0, vmax=100, aspect="auto")
+        for i in range(grid.shape[0]):
+            for j in range(grid.shape[1]):
+                light = np.isfinite(grid[i, j]) and grid[i, j] > 0.5 * (im.norm.vmin + 100)
+                ax.text(j, i, f"{grid[i, j]:.1f}", ha="center", va="center", color="k" if light else "w", fontsize=9)
+        ax.set_xticks(range(len(factors[fb])), [str(v) for v in factors[fb]])
+        ax.set_yticks(range(len(factors[fa])), [str(v) for v in factors[fa]])
+        ax.set_xlabel(fb)
+        ax.set_ylabel(fa)
+        ax.set_title("Legal returns of the reachable balls (%)")
+        fig.colorbar(im, ax=ax)
+        fig.tight_layout()
+        _files.save_figure(fig, paths[len(varied)], dpi=110)
+        plt.close(fig)
+        written.append(paths[len(varied)])
+    return written
+
+
+def _rate_or_nan(a: int, b: int) -> float:
+    return float("nan") if b == 0 else a / b

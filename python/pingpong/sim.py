@@ -302,7 +302,10 @@ def wilson_interval(successes: int, trials: int, z: float = 1.959964) -> tuple[f
     den = 1.0 + z * z / trials
     centre = (p + z * z / (2 * trials)) / den
     half = z * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / den
-    return (max(0.0, centre - half), min(1.0, centre + half))
+    # The bounds are exactly 0 and 1 at p = 0 and p = 1 (float rounding would miss them).
+    lo = 0.0 if successes == 0 else max(0.0, centre - half)
+    hi = 1.0 if successes == trials else min(1.0, centre + half)
+    return (lo, hi)
 
 
 @dataclass(frozen=True)
