@@ -54,12 +54,13 @@ firmware: thumb qemu
 python-build: venv
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet
 
-# Ray (the sweep's optional backend, `pip install .[ray]`) for its test only: not in the demo's venv.
-$(VENV)/.ray: $(VENV)/.installed
-	$(PIP) install --quiet "ray>=2.9"
+# The optional extras for their tests only (not in the demo's venv): Ray, the sweep's backend
+# (`pip install .[ray]`), and the Foxglove SDK with the mcap reader for the trial logs (`.[mcap]`).
+$(VENV)/.extras: $(VENV)/.installed
+	$(PIP) install --quiet "ray>=2.9" "foxglove-sdk>=0.9" "mcap>=1.2"
 	touch $@
 
-python-test: python-build $(VENV)/.ray
+python-test: python-build $(VENV)/.extras
 	$(PY) -m pytest -q tests/python
 	$(VENV)/bin/mypy --strict python/pingpong
 	$(PY) -m mypy.stubtest pingpong._core

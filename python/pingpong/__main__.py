@@ -1,9 +1,11 @@
-"""The pingpong command line: ``python -m pingpong demo|trials|sweep|plan|plot|eval-prediction`` (also ``pingpong``).
+"""The pingpong command line: ``python -m pingpong demo|trials|trace|sweep|plan|plot|eval-prediction`` (also ``pingpong``).
 
 - ``demo``: the README's main job (a simulated match of real incoming balls per strategy,
   then the predictor); summary table and PNGs under ``--out``.
 - ``trials``: the closed-loop trials of one strategy; prints the summary, ``--json`` saves it
   with the per-trial arrays.
+- ``trace``: one trial tick by tick (``pingpong.sim.trace_trial``); ``--mcap OUT`` writes it for
+  Foxglove (``pingpong.trial_log``).
 - ``sweep``: the trials over a grid of run configurations (``--grid FILE``, ``docs/sweep.md``),
   in chunks on every core or on Ray; resumable; ``summary.json``, ``cells.csv`` and figures in ``--out``.
 - ``plan``: one strike plan from home at rest; prints it, ``--out`` plots the X/Y/Z axes.
@@ -123,6 +125,16 @@ def _output_path(text: str) -> Path:
     return Path(text)
 
 
+def _index(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {v}")
+    return v
+
+
 def _ray_address(text: str) -> str:
     if text == "auto":
         return text
@@ -181,6 +193,14 @@ def _parser() -> argparse.ArgumentParser:
         help="paddle velocity at the hit, m/s, frame M (default 0 1 0)",
     )
     p.add_argument("--out", type=_output_path, default=None, metavar="PNG", help="plot the X/Y/Z positions and speeds into PNG")
+
+    r = sub.add_parser("trace", help="one closed-loop trial tick by tick: its record, and with --mcap a Foxglove log")
+    r.add_argument("--states", type=_existing_file, default=None, help="DeepMind state JSON (default: data/deepmind/rallies-1000.json)")
+    r.add_argument("--index", type=_index, default=0, help="the trial: row INDEX of the states, trial INDEX of the run (default 0)")
+    r.add_argument("--strategy", choices=("fuzzy", "fixed-height", "virtual-plane"), default=None, help="strike strategy (default: [strategy] name, fuzzy)")
+    r.add_argument("--seed", type=_seed, default=None, help="the run's seed (default: [sim] seed, 0)")
+    r.add_argument("--config", type=_existing_file, default=None, help="TOML configuration (docs/config.md)")
+    r.add_argument("--mcap", type=_output_path, default=None, metavar="OUT", help="write the trial as MCAP for Foxglove (pip install '.[mcap]')")
 
     w = sub.add_parser("sweep", help="closed-loop trials over a grid of run configurations (docs/sweep.md); resumable")
     w.add_argument("--grid", type=_existing_file, required=True, metavar="GRID", help="the grid file, TOML: [run] fixed settings, [grid] the factors")
@@ -327,6 +347,36 @@ def _trials(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         }  # fmt: skip
         _write(parser, args.json, json.dumps(_jsonable(record), indent=1, allow_nan=False) + "\n")
         print(f"wrote {args.json}")
+    return 0
+
+
+def _trace(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    from pingpong import trial_log
+    from pingpong.sim import trace_trial
+
+    if args.mcap is not None:
+        if not trial_log.available():
+            parser.error(trial_log.MCAP_HINT)
+        _outputs(parser, [args.config, args.states], [args.mcap])
+    cfg = _load_config(parser, args.config)
+    path, states = _states(parser, args.states)
+    if args.index >= len(states):
+        parser.error(f"--index {args.index}: {path} has {len(states)} states")
+    try:
+        tr = trace_trial(states[args.index], args.strategy, args.seed, args.index, config=cfg)
+    except (TypeError, ValueError) as e:
+        parser.error(str(e))
+    s = tr.strike
+    print(f"trial {tr.index} of {path} (strategy {tr.strategy}, seed {tr.seed}): {tr.verdict}, {len(tr)} ticks, {len(tr.frames)} frames, {len(tr.plan_t_s)} plans")
+    if s is not None:
+        err = "no hit" if s["error_m"] is None else f"{1e3 * s['error_m']:.1f} mm off the prediction"
+        print(f"  strike planned for t = {s['predicted_t_s']:.3f} s: {err}")
+    print("  events: " + (", ".join(f"{name} {t:.3f} s" for t, name in tr.events) or "-"))
+    if args.mcap is not None:
+        try:
+            print(f"wrote {tr.to_mcap(args.mcap)}")
+        except OSError as e:
+            parser.exit(1, f"{parser.prog}: error: cannot write {args.mcap}: {e.strerror or e}\n")
     return 0
 
 
@@ -580,6 +630,8 @@ def _main(argv: list[str] | None = None) -> int:
         return _plan(parser, args)
     if args.command == "sweep":
         return _sweep(parser, args)
+    if args.command == "trace":
+        return _trace(parser, args)
     if args.command == "plot":
         return _plot(parser, args)
     if args.command == "eval-prediction":

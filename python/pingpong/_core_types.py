@@ -325,6 +325,8 @@ class TraceDict(TypedDict):
     planned_vel: FloatArray
     executed_pos: FloatArray
     executed_vel: FloatArray
+    estimate: FloatArray
+    events: list[tuple[float, str]]
     frames: FloatArray
     plan_t_s: FloatArray
     selection: TraceSelectionDict | None

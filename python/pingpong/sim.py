@@ -20,6 +20,7 @@ import numbers
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
@@ -336,6 +337,11 @@ class TrialTrace:
             plan's sample at the tick time (at home at rest before the first plan).
         executed_pos, executed_vel: (n, 5) the simulated gantry's joint positions and
             velocities at the tick.
+        estimate: (n, 9) the controller's ball estimate after the tick: the world time of its
+            newest frame (s), position (m) and velocity (m/s), frame T, and its largest
+            per-axis position and velocity sigma (m, m/s); NaN rows while it has no track.
+        events: the controller's events, ``(t_s, name)`` (``tracking``, ``planned``, ``hit``,
+            ``prepositioned``, ``abandoned: unreachable``, ``home``, ...).
         frames: (m, 4) every delivered frame: timestamp (world s) and measured x, y, z (m,
             frame T).
         plan_t_s: (k,) ticks that issued a plan (the first plan, then the re-plans), s.
@@ -360,6 +366,8 @@ class TrialTrace:
     planned_vel: FloatArray
     executed_pos: FloatArray
     executed_vel: FloatArray
+    estimate: FloatArray
+    events: list[tuple[float, str]]
     frames: FloatArray
     plan_t_s: FloatArray
     selection: StrikeEvaluation | None
@@ -384,6 +392,16 @@ class TrialTrace:
 
     def __len__(self) -> int:
         return len(self.t_s)
+
+    def to_mcap(self, path: str | os.PathLike[str]) -> Path:
+        """Writes the trial as an MCAP file for Foxglove (``pingpong.trial_log``: a 3D scene of
+        the table, net, ball and paddle, the truth, the frames, the estimate, the strike, the
+        axes and the events on Foxglove's well-known schemas), atomically; returns the path.
+
+        Needs the ``mcap`` extra (``pip install '.[mcap]'``: foxglove-sdk)."""
+        from pingpong import trial_log
+
+        return trial_log.write_mcap(self, Path(path))
 
 
 def trace_trial(
@@ -443,6 +461,8 @@ def trace_trial(
         planned_vel=d["planned_vel"],
         executed_pos=d["executed_pos"],
         executed_vel=d["executed_vel"],
+        estimate=d["estimate"],
+        events=[(float(t), str(e)) for t, e in d["events"]],
         frames=d["frames"],
         plan_t_s=d["plan_t_s"],
         selection=None if sel is None else _evaluation(sel),

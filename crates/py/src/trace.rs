@@ -2,6 +2,7 @@
 //! `trace::trace_trial`, the same trial as `run_trials` runs (`crates/sim/src/trace.rs`).
 
 use numpy::{PyArray1, PyArray2, ndarray::Array2};
+use pingpong_core::control::{AbandonReason, ControlEvent};
 use pingpong_sim::trace::{TrialTrace, trace_trial as sim_trace};
 use pingpong_sim::trial::StrikeComparison;
 use pyo3::prelude::*;
@@ -53,6 +54,22 @@ fn strike_dict<'py>(py: Python<'py>, s: &StrikeComparison) -> PyResult<Bound<'py
     Ok(d)
 }
 
+/// A controller event's name (`planned`, `abandoned: unreachable`, …).
+fn event_name(e: &ControlEvent) -> &'static str {
+    match e {
+        ControlEvent::Tracking => "tracking",
+        ControlEvent::Planned => "planned",
+        ControlEvent::Hit => "hit",
+        ControlEvent::Abandoned(AbandonReason::Unreachable) => "abandoned: unreachable",
+        ControlEvent::Abandoned(AbandonReason::LostFrames) => "abandoned: lost frames",
+        ControlEvent::Abandoned(AbandonReason::BallGone) => "abandoned: ball gone",
+        ControlEvent::Prepositioned => "prepositioned",
+        ControlEvent::Home => "home",
+        ControlEvent::EStop => "estop",
+        ControlEvent::FrameRefused => "frame refused",
+    }
+}
+
 fn trace_dict<'py>(py: Python<'py>, tr: &TrialTrace) -> PyResult<Bound<'py, PyDict>> {
     let r = &tr.record;
     let rec = PyDict::new(py);
@@ -84,6 +101,9 @@ fn trace_dict<'py>(py: Python<'py>, tr: &TrialTrace) -> PyResult<Bound<'py, PyDi
     d.set_item("planned_vel", rows(py, &tr.planned_vel)?)?;
     d.set_item("executed_pos", rows(py, &tr.executed_pos)?)?;
     d.set_item("executed_vel", rows(py, &tr.executed_vel)?)?;
+    d.set_item("estimate", rows(py, &tr.estimate)?)?;
+    let events: Vec<(f64, &str)> = tr.events.iter().map(|(t, e)| (*t, event_name(e))).collect();
+    d.set_item("events", events)?;
     d.set_item("frames", rows(py, &tr.frames)?)?;
     d.set_item("plan_t_s", PyArray1::from_slice(py, &tr.plan_t_s))?;
     match &tr.selection {
@@ -104,7 +124,10 @@ fn trace_dict<'py>(py: Python<'py>, tr: &TrialTrace) -> PyResult<Bound<'py, PyDi
 /// (verdict, legal, reachable, landing, the strike against the actual hit, ...), per tick
 /// `t_s` (n,), `ball` (n, 3, frame T, NaN without a ball), `frames_delivered` (n,),
 /// `planned_pos`, `planned_vel`, `executed_pos`, `executed_vel` (n, 5: X, Y, Z, S, P, frame
-/// M), `frames` (m, 4: t_s, x, y, z of every delivered frame), `plan_t_s` and `selection`
+/// M), `estimate` (n, 9: the controller's ball estimate after the tick: its frame's t_s,
+/// position, velocity, frame T, largest position and velocity σ; NaN without a track),
+/// `events` (the controller's events, `(t_s, name)`), `frames` (m, 4: t_s, x, y, z of every
+/// delivered frame), `plan_t_s` and `selection`
 /// (None, or the strategy's evaluation behind the last plan with its tick's `t_s`).
 #[pyfunction]
 #[pyo3(signature = (state, config = "", index = 0))]

@@ -42,6 +42,12 @@ pub struct TrialTrace {
     pub planned_pos: Vec<[f64; AXES]>,
     /// Its velocity.
     pub planned_vel: Vec<[f64; AXES]>,
+    /// The controller's ball estimate after each tick: world time of its frame, s, position
+    /// (m) and velocity (m/s), frame T, and its largest per-axis position and velocity σ (m,
+    /// m/s); NaN while the estimator has no track.
+    pub estimate: Vec<[f64; 9]>,
+    /// The controller's events with their tick's world time, s (tracking, planned, hit, …).
+    pub events: Vec<(f64, ControlEvent)>,
     /// The gantry's joint positions at each tick (the simulated axes), frame M.
     pub executed_pos: Vec<[f64; AXES]>,
     /// Their velocities.
@@ -81,6 +87,8 @@ pub fn trace_trial(
     let (mut planned_pos, mut planned_vel) = (Vec::with_capacity(n), Vec::with_capacity(n));
     let (mut executed_pos, mut executed_vel) = (Vec::with_capacity(n), Vec::with_capacity(n));
     let mut frames = Vec::new();
+    let mut estimate = Vec::with_capacity(n);
+    let mut events = Vec::new();
     let mut plan_t_s = Vec::new();
     // The controller as it was at the last planning tick, evaluated once at the end.
     let mut last_plan: Option<PlanTick> = None;
@@ -104,6 +112,29 @@ pub fn trace_trial(
         planned_vel.push(r.map(|a| a.vel));
         executed_pos.push(out.joints.pos);
         executed_vel.push(out.joints.vel);
+        estimate.push(
+            k.controller
+                .estimator()
+                .estimate()
+                .map_or([f64::NAN; 9], |e| {
+                    let (p, v) = (e.state.pos, e.state.vel);
+                    let t = world_s(e.t_us);
+                    [
+                        t,
+                        p.x,
+                        p.y,
+                        p.z,
+                        v.x,
+                        v.y,
+                        v.z,
+                        e.pos_sigma_m,
+                        e.vel_sigma_m_s,
+                    ]
+                }),
+        );
+        if let Some(e) = k.commands.event {
+            events.push((t, e));
+        }
         if k.commands.event == Some(ControlEvent::Planned) {
             plan_t_s.push(t);
             last_plan = Some(PlanTick {
@@ -133,6 +164,8 @@ pub fn trace_trial(
         planned_vel,
         executed_pos,
         executed_vel,
+        estimate,
+        events,
         frames,
         plan_t_s,
         selection,
@@ -181,6 +214,7 @@ mod tests {
             assert!(n > 500, "{n}");
             for len in [
                 tr.ball.len(),
+                tr.estimate.len(),
                 tr.frames_delivered.len(),
                 tr.planned_pos.len(),
                 tr.executed_vel.len(),
@@ -191,6 +225,34 @@ mod tests {
             let delivered: u32 = tr.frames_delivered.iter().sum();
             assert_eq!(delivered as usize, tr.frames.len());
             assert_eq!(tr.plan_t_s.len() as u32, rec.controller.plans);
+            // The events: one `Planned` per plan, the hit, and an estimate near the truth at it.
+            let planned: Vec<f64> = tr
+                .events
+                .iter()
+                .filter(|(_, e)| *e == ControlEvent::Planned)
+                .map(|(t, _)| *t)
+                .collect();
+            assert_eq!(planned, tr.plan_t_s);
+            assert!(tr.events.iter().any(|(_, e)| *e == ControlEvent::Hit));
+            let tracked = tr.estimate.iter().filter(|e| e[0].is_finite()).count();
+            assert!(tracked > 100, "{tracked}");
+            // Each estimate is near the truth at its frame's time (before the hit).
+            let hit_t = rec.strike.and_then(|s| s.actual_t_s).expect("a hit");
+            for e in tr
+                .estimate
+                .iter()
+                .filter(|e| e[0].is_finite() && e[0] < hit_t)
+            {
+                let j = tr
+                    .t_s
+                    .iter()
+                    .position(|t| *t >= e[0] - 1e-9)
+                    .expect("in the trace");
+                let b = tr.ball[j];
+                let d =
+                    ((e[1] - b[0]).powi(2) + (e[2] - b[1]).powi(2) + (e[3] - b[2]).powi(2)).sqrt();
+                assert!(d < 0.03, "estimate at {} s off by {d} m", e[0]);
+            }
             // Planned against executed at the predicted hit time.
             let s = rec.strike.expect("a strike");
             let k = tr
