@@ -230,6 +230,7 @@ def _parser() -> argparse.ArgumentParser:
     e.add_argument("--session", action="store_true", help="one predictor for the flights in order, reset between them, keeping what it learned (default: a fresh one per flight)")
     e.add_argument("--model", choices=("default", "real-flights-125hz"), default="default", help="the predictor's ball model (default: default, matched to MuJoCo)")
     e.add_argument("--learn-bounce", action="store_true", help="learn the table's bounce online (with --session: across flights; default off)")
+    e.add_argument("--learn-spin-prior", action="store_true", help="learn the incoming balls' spin as the next flight's prior (with --session; default off)")
     e.add_argument("--json", type=_output_path, default=None, metavar="OUT", help="write the summary to OUT and per-flight records to OUT.flights.jsonl")
     e.add_argument("--plot", type=_output_path, default=None, metavar="PNG", help="error against horizon and the per-flight scatter")
     return parser
@@ -552,7 +553,7 @@ def _eval_prediction(parser: argparse.ArgumentParser, args: argparse.Namespace) 
     opts = ev.EvalOptions(
         horizons_ms=args.horizons_ms, plane_z_m=args.plane_z, bounce_lead_ms=args.bounce_lead_ms,
         observe_frames=args.observe_frames, paper_z_m=paper_z, session=args.session, model=args.model,
-        learn_bounce=args.learn_bounce,
+        learn_bounce=args.learn_bounce, learn_spin_prior=args.learn_spin_prior,
     )  # fmt: skip
     summary, records = ev.evaluate(flights, opts)
     if fs.table_fit is not None:
@@ -577,10 +578,18 @@ def _eval_prediction(parser: argparse.ArgumentParser, args: argparse.Namespace) 
             f"bounce map at the end: e {bm['restitution']:.4f}, mu {bm['friction']:.4f}, alpha_max {bm['alpha_max']:.4f} "
             f"(learned from {bm['learned_from']} bounces)"
         )
+    sp = summary.get("spin_prior_end")
+    if sp is not None and sp["mean_rad_s"] is not None:
+        m, sg = sp["mean_rad_s"], sp["sigma_rad_s"]
+        print(
+            f"spin prior at the end: topspin {m[0]:.1f} +- {sg[0]:.1f}, sidespin {m[1]:.1f} +- {sg[1]:.1f}, "
+            f"about the velocity {m[2]:.1f} +- {sg[2]:.1f} rad/s (learned from {sp['learned_from']} bounces)"
+        )
     summary["options"] = {
         "tracks": str(args.tracks), "fit_table": args.fit_table, "turn": args.turn, "horizons_ms": list(args.horizons_ms),
         "plane_z_m": args.plane_z, "bounce_lead_ms": args.bounce_lead_ms, "observe_frames": args.observe_frames,
         "limit": args.limit, "session": args.session, "model": args.model, "learn_bounce": args.learn_bounce,
+        "learn_spin_prior": args.learn_spin_prior,
     }  # fmt: skip
     if args.observe_frames is not None and shots:
         table = ev.paper_table(records, shots)

@@ -81,6 +81,16 @@ class BounceMapDict(TypedDict):
     learned_from: int
 
 
+class SpinPriorDict(TypedDict):
+    """``Predictor.spin_prior``: the learned spin prior (``learned_from`` bounces; the mean
+    and σ per ball axis, topspin / sidespin / about the velocity, rad/s, or None before it is
+    learned)."""
+
+    learned_from: int
+    mean_rad_s: tuple[float, float, float] | None
+    sigma_rad_s: tuple[float, float, float] | None
+
+
 # ------------------------------------------------------------------------ plan.rs
 
 Mode = Literal["abandon", "straight", "curved"]

@@ -65,10 +65,11 @@ class EvalOptions:
     #: The predictor's ball model and bounce learning (:class:`pingpong.Predictor`).
     model: Literal["default", "real-flights-125hz"] = "default"
     learn_bounce: bool = False
+    learn_spin_prior: bool = False
 
     def predictor(self) -> Predictor:
         """A fresh predictor with these options."""
-        return Predictor(model=self.model, learn_bounce=self.learn_bounce)
+        return Predictor(model=self.model, learn_bounce=self.learn_bounce, learn_spin_prior=self.learn_spin_prior)
 
 
 def _own_bounce(f: Flight) -> Bounce | None:
@@ -136,6 +137,7 @@ def evaluate_flight(flight: Flight, opts: EvalOptions, p: Predictor | None = Non
         p = opts.predictor()
     p.reset()
     rec["bounce_map_before"] = p.bounce_map().__dict__
+    rec["spin_prior_before"] = p.spin_prior().learned_from
     outcomes: list[str] = []
     bounces_seen = 0
     end = len(tr) - 1 if cross is None else max(0, int(np.searchsorted(t, cross[0], side="right")) - 1)
@@ -262,6 +264,12 @@ def evaluate(flights: list[Flight], opts: EvalOptions) -> tuple[dict[str, Any], 
     s = summarize(records, opts)
     s["session"] = opts.session
     s["bounce_map_end"] = None if p is None else p.bounce_map().__dict__
+    sp = None if p is None else p.spin_prior()
+    s["spin_prior_end"] = None if sp is None else {
+        "learned_from": sp.learned_from,
+        "mean_rad_s": None if sp.mean_rad_s is None else sp.mean_rad_s.tolist(),
+        "sigma_rad_s": None if sp.sigma_rad_s is None else sp.sigma_rad_s.tolist(),
+    }
     return s, records
 
 

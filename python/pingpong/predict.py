@@ -89,6 +89,18 @@ class BounceMap:
     learned_from: int
 
 
+@dataclass(frozen=True)
+class SpinPrior:
+    """The spin prior a :class:`Predictor` learned (``estimate/spin_prior.rs``)."""
+
+    #: Bounces it was learned from.
+    learned_from: int
+    #: Mean per ball axis (topspin, sidespin, about the velocity), rad/s; None before learned.
+    mean_rad_s: FloatArray | None
+    #: σ per ball axis, rad/s; None before learned.
+    sigma_rad_s: FloatArray | None
+
+
 class Predictor:
     """EKF ball-state estimator over the core's flight and bounce model (f64).
 
@@ -100,6 +112,9 @@ class Predictor:
             (the bounce fitted to the real flights of ``data/real-flights-125hz``).
         learn_bounce: learn the table's bounce (restitution and tangential impulse) from
             the bounces seen, across :meth:`reset` (``docs/estimation.md``).
+        learn_spin_prior: learn the incoming balls' spin (mean and spread in the ball's
+            axes) from the bounces seen, as the prior of the next flight's spin, across
+            :meth:`reset` (``docs/estimation.md``, "The learned spin prior").
 
     Raises:
         ValueError: non-finite or out-of-range parameters, an unknown model.
@@ -112,15 +127,18 @@ class Predictor:
         time_jitter_sigma_s: float = 0.0003,
         model: Literal["default", "real-flights-125hz"] = "default",
         learn_bounce: bool = False,
+        learn_spin_prior: bool = False,
     ) -> None:
-        if not isinstance(learn_bounce, bool):
-            raise TypeError(f"learn_bounce must be a bool, got {type(learn_bounce).__name__}")
+        for name, flag in (("learn_bounce", learn_bounce), ("learn_spin_prior", learn_spin_prior)):
+            if not isinstance(flag, bool):
+                raise TypeError(f"{name} must be a bool, got {type(flag).__name__}")
         self._p = _core.Predictor(
             as_float(meas_sigma_m, "meas_sigma_m", positive=True),
             as_float(gate_chi2, "gate_chi2", positive=True),
             as_float(time_jitter_sigma_s, "time_jitter_sigma_s"),
             model,
             learn_bounce,
+            learn_spin_prior,
         )
 
     def bounce_map(self) -> BounceMap:
@@ -130,6 +148,29 @@ class Predictor:
     def reset_bounce_map(self) -> None:
         """Forgets the learned bounce (a new table); the adapted noise is kept."""
         self._p.reset_bounce_map()
+
+    def spin_prior(self) -> SpinPrior:
+        """The learned spin prior: ``learned_from`` bounces, and once learned its mean and σ
+        per ball axis (topspin, sidespin, about the velocity), rad/s."""
+        d = self._p.spin_prior()
+        return SpinPrior(
+            learned_from=d["learned_from"],
+            mean_rad_s=None if d["mean_rad_s"] is None else np.asarray(d["mean_rad_s"], dtype=np.float64),
+            sigma_rad_s=None if d["sigma_rad_s"] is None else np.asarray(d["sigma_rad_s"], dtype=np.float64),
+        )
+
+    def reset_spin_prior(self) -> None:
+        """Forgets the learned spin prior (another opponent); the rest is kept."""
+        self._p.reset_spin_prior()
+
+    def noise_sigma_m(self) -> FloatArray:
+        """The measurement noise σ per axis of frame T as adapted so far (the configured
+        ``meas_sigma_m`` before any adaptation), m."""
+        return np.asarray(self._p.noise_sigma_m(), dtype=np.float64)
+
+    def reset_noise(self) -> None:
+        """Forgets the adapted measurement noise (another camera); the rest is kept."""
+        self._p.reset_noise()
 
     def update(self, t_s: float, position: Any) -> Outcome:
         """Feeds one frame: time ``t_s`` (s, >= 0, increasing), ball centre (3,) in frame T."""

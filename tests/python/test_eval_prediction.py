@@ -98,3 +98,23 @@ def test_a_session_learns_the_real_tables_bounce(tmp_path: Path, capsys: pytest.
     # Each flight starts from what the earlier ones taught, never from its own frames.
     assert per[0]["bounce_map_before"]["learned_from"] == 0
     assert per[-1]["bounce_map_before"]["learned_from"] >= 30
+
+
+def test_a_session_learns_the_opponents_spin(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "spin.json"
+    argv = ["eval-prediction", "--tracks", str(REAL), "--fit-table", "--observe-frames", "20", "--session", "--learn-spin-prior", "--json", str(out)]
+    assert main(argv) == 0
+    assert "spin prior at the end: topspin" in capsys.readouterr().out
+    s = json.loads(out.read_text())
+    assert s["options"]["learn_spin_prior"] is True
+    sp = s["spin_prior_end"]
+    # The recording's balls carry topspin (measured: 45 +- 26 rad/s from 99 bounces).
+    assert sp["learned_from"] >= 90
+    assert 20.0 < sp["mean_rad_s"][0] < 80.0 and abs(sp["mean_rad_s"][1]) < 20.0
+    # The paper's metric from the first 20 frames: measured 58.3 mm (a fresh predictor 81.8,
+    # the session without the prior 93.6; docs/real-flights.md).
+    rows = s["paper_table"]["rows"]
+    assert rows["pingpong"]["median"] <= 68.0
+    assert rows["pingpong"]["median"] < 0.7 * rows["Physics-only"]["median"]
+    per = [json.loads(line) for line in out.with_suffix(".flights.jsonl").read_text().splitlines()]
+    assert per[0]["spin_prior_before"] == 0 and per[-1]["spin_prior_before"] >= 90

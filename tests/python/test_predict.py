@@ -138,3 +138,27 @@ def test_model_presets_and_the_learned_bounce_map() -> None:
     assert abs(m.restitution - default.restitution) < 0.03
     p.reset_bounce_map()
     assert p.bounce_map() == default
+
+
+def test_the_learned_spin_prior_and_the_adapted_noise() -> None:
+    with pytest.raises(TypeError, match="learn_spin_prior"):
+        pingpong.Predictor(learn_spin_prior="yes")  # type: ignore[arg-type]
+    off = pingpong.Predictor()
+    on = pingpong.Predictor(learn_spin_prior=True)
+    tr = truth()
+    for seed in range(6):
+        for p in (off, on):
+            p.feed(frames(tr, 0.7, 0.002, seed=seed))
+            p.reset()
+    assert off.spin_prior().learned_from == 0 and off.spin_prior().mean_rad_s is None
+    sp = on.spin_prior()
+    assert sp.learned_from == 6 and sp.mean_rad_s is not None and sp.sigma_rad_s is not None
+    assert sp.mean_rad_s.shape == (3,) and np.all(np.isfinite(sp.mean_rad_s))
+    assert np.all((sp.sigma_rad_s >= 5.0) & (sp.sigma_rad_s <= 300.0))
+    on.reset_spin_prior()
+    assert on.spin_prior().learned_from == 0
+    # The noise adapts to the 2 mm frames, is kept across reset() and forgotten on request.
+    sigma = on.noise_sigma_m()
+    assert sigma.shape == (3,) and np.all((sigma > 0.0005) & (sigma < 0.01))
+    on.reset_noise()
+    assert np.allclose(on.noise_sigma_m(), 0.002)

@@ -65,6 +65,7 @@ impl PyPredictor {
         time_jitter_sigma_s = 0.0003,
         model = "default",
         learn_bounce = false,
+        learn_spin_prior = false,
     ))]
     fn new(
         meas_sigma_m: f64,
@@ -72,12 +73,14 @@ impl PyPredictor {
         time_jitter_sigma_s: f64,
         model: &str,
         learn_bounce: bool,
+        learn_spin_prior: bool,
     ) -> PyResult<Self> {
         let mut params = EstimatorParams::default()
             .with_meas_sigma_m(meas_sigma_m)
             .with_gate_chi2(gate_chi2)
             .with_time_jitter_sigma_s(time_jitter_sigma_s);
         params.learn_bounce = learn_bounce;
+        params.learn_spin_prior = learn_spin_prior;
         let model = match model {
             "default" => BallModel::default(),
             "real-flights-125hz" => BallModel::real_flights_125hz(),
@@ -105,6 +108,34 @@ impl PyPredictor {
     /// Forgets the learned bounce (a new table); the measurement noise is kept.
     fn reset_bounce_map(&mut self) {
         self.est.reset_bounce_learning();
+    }
+
+    /// The learned spin prior: bounces that taught it, and once learned its mean and σ in the
+    /// ball's axes (topspin, sidespin, about the velocity), rad/s; `None` before.
+    fn spin_prior<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let p = self.est.spin_prior();
+        let d = PyDict::new(py);
+        d.set_item("learned_from", p.samples())?;
+        let learned = p.learned();
+        d.set_item("mean_rad_s", learned.map(|(m, _)| [m.x, m.y, m.z]))?;
+        d.set_item("sigma_rad_s", learned.map(|(_, s)| [s.x, s.y, s.z]))?;
+        Ok(d)
+    }
+
+    /// Forgets the learned spin prior (another opponent).
+    fn reset_spin_prior(&mut self) {
+        self.est.reset_spin_prior();
+    }
+
+    /// The measurement noise σ per axis of frame T as adapted so far, m.
+    fn noise_sigma_m(&self) -> [f64; 3] {
+        let v = self.est.noise().variance();
+        [v.x.sqrt(), v.y.sqrt(), v.z.sqrt()]
+    }
+
+    /// Forgets the adapted measurement noise (another camera): back to `meas_sigma_m`.
+    fn reset_noise(&mut self) {
+        self.est.reset_noise();
     }
 
     /// Feeds one frame; returns what the estimator did with it.

@@ -243,6 +243,10 @@ estimator_section! {
     learn_bounce: bool => "a boolean",
     /// Memory of the bounce learning, bounces.
     bounce_memory: u32 => "an integer in [1, 10000]",
+    /// Learn the incoming balls' spin as the next track's prior.
+    learn_spin_prior: bool => "a boolean",
+    /// Memory of the spin prior, bounces.
+    spin_prior_memory: u32 => "an integer in [1, 10000]",
     /// Usable: accepted frames needed.
     usable_min_frames: u32 => "an integer in [0, 2^32)",
     /// Usable: rejections in a row allowed.

@@ -16,6 +16,7 @@ use super::noise::{MeasurementNoise, NOISE_GATE_FACTOR};
 use super::observation::{Observation, ObservationWindow};
 use super::params::{EstimatorParams, MIN_INIT_FRAMES};
 use super::quality::Quality;
+use super::spin_prior::SpinPrior;
 use crate::ball::{BallModel, BallState, Event, Rollout, RolloutOptions};
 use crate::math::{Real, Vec3, finite3, lit, to_f64};
 use nalgebra::{Matrix3, SMatrix};
@@ -143,6 +144,8 @@ struct LearnPending<T: Real> {
     before: BallState<T>,
     vel_var: Vec3<T>,
     spin_var: Vec3<T>,
+    /// The incoming spin's covariance block, (rad/s)².
+    spin_cov: nalgebra::Matrix3<T>,
 }
 
 /// The ball-state estimator: an EKF through the [`BallModel`], fed with timestamped
@@ -162,6 +165,8 @@ pub struct Estimator<T: Real, const N: usize = 16> {
     /// The table's bounce, learned across tracks.
     learning: BounceLearning<T>,
     learn_pending: Option<LearnPending<T>>,
+    /// The incoming balls' spin, learned across tracks as the next track's prior.
+    spin_prior: SpinPrior<T>,
 }
 
 impl<T: Real, const N: usize> Estimator<T, N> {
@@ -191,6 +196,7 @@ impl<T: Real, const N: usize> Estimator<T, N> {
             ),
             learning: BounceLearning::new(model.bounce, params.bounce_memory, params.learn_bounce),
             learn_pending: None,
+            spin_prior: SpinPrior::new(params.spin_prior_memory, params.learn_spin_prior),
         })
     }
 
@@ -228,6 +234,17 @@ impl<T: Real, const N: usize> Estimator<T, N> {
     pub fn reset_bounce_learning(&mut self) {
         self.learning.clear();
         self.model.bounce = self.learning.params(&self.model.ball);
+    }
+
+    /// The learned spin prior (kept across [`reset`](Self::reset), like the noise).
+    pub fn spin_prior(&self) -> &SpinPrior<T> {
+        &self.spin_prior
+    }
+
+    /// Forgets the learned spin prior: back to the configured zero-mean one (another
+    /// opponent).
+    pub fn reset_spin_prior(&mut self) {
+        self.spin_prior.clear();
     }
 
     /// Table bounces seen since the flight began (the track started or the last
@@ -441,7 +458,9 @@ impl<T: Real, const N: usize> Estimator<T, N> {
             }
             return Ok(UpdateOutcome::Buffering);
         };
-        let mut track = new_track(fit.t_us, fit.state, fit.cov, used_frames(&fit));
+        let (mut state, mut cov) = (fit.state, fit.cov);
+        self.apply_spin_prior(&mut state, &mut cov);
+        let mut track = new_track(fit.t_us, state, cov, used_frames(&fit));
         for i in fit.last + 1..frames.len() {
             if let Some(o) = frames.get(i) {
                 // The frame the fit left out: taken (or gated) by the filter.
@@ -461,7 +480,9 @@ impl<T: Real, const N: usize> Estimator<T, N> {
         let fit = robust_fit(&frames, &self.params, &self.noise.variance())?;
         let kind = self.classify(old, fit.t_us, &fit.state);
         let (mut state, mut cov) = (fit.state, fit.cov);
-        if kind.0 != ReinitKind::NewFlight {
+        if kind.0 == ReinitKind::NewFlight {
+            self.apply_spin_prior(&mut state, &mut cov);
+        } else {
             // The same ball: the fit sees no spin, the old track does (carried through
             // any bounce by the map). Keep it, with its covariance widened by a real
             // table's bounce spread when a bounce lies between.
@@ -605,6 +626,8 @@ impl<T: Real, const N: usize> Estimator<T, N> {
             track.bounce = Some((b, false));
         }
         if let Some(lp) = pr.bounce_in {
+            self.spin_prior
+                .observe(&lp.before.vel, &lp.before.spin, &lp.spin_cov);
             self.learn_pending = Some(LearnPending {
                 takeoff_us: track.t_us.saturating_add(lp.takeoff_us),
                 ..lp
@@ -690,6 +713,21 @@ impl<T: Real, const N: usize> Estimator<T, N> {
             if learned.validate().is_ok() {
                 self.model.bounce = learned;
             }
+        }
+    }
+}
+
+impl<T: Real, const N: usize> Estimator<T, N> {
+    /// A new flight's spin prior: the learned one when there is one
+    /// ([`SpinPrior::for_velocity`]), else the fit's (zero mean, the configured σ).
+    fn apply_spin_prior(&self, state: &mut BallState<T>, cov: &mut Mat9<T>) {
+        let Some((mean, c)) = self.spin_prior.for_velocity(&state.vel) else {
+            return;
+        };
+        state.spin = mean;
+        // nalgebra stores column-major: entry k is row k % 3, column k / 3.
+        for (k, v) in c.iter().enumerate() {
+            set(cov, 6 + k % 3, 6 + k / 3, *v);
         }
     }
 }
@@ -819,6 +857,7 @@ fn propagate<T: Real>(
                         before,
                         vel_var: diag(3),
                         spin_var: diag(6),
+                        spin_cov: pm.fixed_view::<3, 3>(6, 6).into_owned(),
                     });
                 }
                 let mut takeoff = after;

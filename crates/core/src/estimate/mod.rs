@@ -14,6 +14,8 @@
 //! - [`estimator`] — [`Estimator`], [`Estimate`], [`UpdateOutcome`], [`BounceSeen`];
 //! - [`quality`] — [`Quality`] and its [`usable`](Quality::usable) flag;
 //! - [`noise`] — [`MeasurementNoise`]: the measurement noise adapted from the innovations;
+//! - [`bounce_learning`] — [`BounceLearning`]: the table's bounce learned from the bounces seen;
+//! - [`spin_prior`] — [`SpinPrior`]: the incoming balls' spin learned as the next track's prior;
 //! - [`jacobian`] — the linearisations (flight Jacobian, bounce Jacobian, saltation);
 //! - [`error`] — [`EstimateError`].
 //!
@@ -51,6 +53,7 @@ pub mod noise;
 pub mod observation;
 pub mod params;
 pub mod quality;
+pub mod spin_prior;
 
 pub use bounce_learning::{BounceLearning, BounceSample};
 pub use error::EstimateError;
@@ -62,3 +65,4 @@ pub use noise::MeasurementNoise;
 pub use observation::{MAX_FRAME_SIGMA_M, MIN_FRAME_SIGMA_M, Observation, ObservationWindow};
 pub use params::{EstimatorParams, MIN_INIT_FRAMES};
 pub use quality::Quality;
+pub use spin_prior::SpinPrior;

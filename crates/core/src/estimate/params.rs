@@ -81,6 +81,12 @@ pub struct EstimatorParams<T: Real> {
     /// Memory of the bounce learning, bounces: a bounce's weight decays by `1 − 1/memory`
     /// per later bounce (default 30; 1..=10 000).
     pub bounce_memory: u32,
+    /// Learn the incoming balls' spin as the prior of the next track's spin: mean and spread
+    /// in the ball's own axes, from the spin each bounce's incoming track carries
+    /// (`estimate/spin_prior.rs`, an empirical-Bayes prior; default false).
+    pub learn_spin_prior: bool,
+    /// Memory of the spin prior, bounces (default 30; 1..=10 000).
+    pub spin_prior_memory: u32,
     /// Quality: accepted frames needed before the estimate is usable (default 6).
     pub usable_min_frames: u32,
     /// Quality: rejections in a row up to the newest frame that still leave the estimate
@@ -122,6 +128,8 @@ impl<T: Real> Default for EstimatorParams<T> {
             bounce_real_spin_sigma_rad_s: lit(30.0),
             learn_bounce: false,
             bounce_memory: 30,
+            learn_spin_prior: false,
+            spin_prior_memory: 30,
             usable_min_frames: 6,
             usable_max_rejections: 1,
             usable_max_pos_sigma_m: lit(0.005),
@@ -159,6 +167,9 @@ impl<T: Real> EstimatorParams<T> {
         }
         if !(1..=10_000).contains(&self.bounce_memory) {
             return Err(EstimateError::InvalidInput("bounce_memory (1..=10000)"));
+        }
+        if !(1..=10_000).contains(&self.spin_prior_memory) {
+            return Err(EstimateError::InvalidInput("spin_prior_memory (1..=10000)"));
         }
         range(self.time_jitter_sigma_s, 0.0, 0.01, "time_jitter_sigma_s")?;
         range(self.accel_noise_psd, 0.0, 1e3, "accel_noise_psd")?;
