@@ -10,7 +10,8 @@
 //! along the length toward the opponent, z up) unless a name says otherwise; robot frame M =
 //! T shifted by (0, −1.37, 0), origin at the centre of the robot's end line.
 //!
-//! Shared modules: [`math`] (the scalar and vector types), [`frames`] (T, M and the
+//! Shared modules: [`math`] (the scalar and vector types), [`linalg`] (the Cholesky and LU
+//! solves, bit for bit nalgebra's, without its panicking paths), [`frames`] (T, M and the
 //! transforms), [`robot`] (the five axes and their limits), [`error`] (the error kinds every
 //! stage shares: `NonFinite`, `NonPositive`, `OutOfRange`).
 //!
@@ -41,6 +42,7 @@ pub mod drive;
 pub mod error;
 pub mod estimate;
 pub mod frames;
+pub mod linalg;
 pub mod math;
 pub mod motion;
 pub mod plan;

@@ -969,7 +969,9 @@ fn ekf_update<T: Real>(
         + jitter;
     let ppos = Matrix3::from_fn(|i, j| at(&p, i, j));
     let s = ppos + r;
-    let sinv = s.cholesky().ok_or(EstimateError::Diverged)?.inverse();
+    let sinv = crate::linalg::cholesky(&s)
+        .ok_or(EstimateError::Diverged)?
+        .inverse();
     let y = obs.pos - track.x.pos;
     let nis = (y.transpose() * sinv * y).x;
     if !nis.is_finite() {

@@ -158,7 +158,7 @@ pub(crate) fn fit<T: Real>(
             n += f * f.transpose() * w;
             b += f * (*o.pos.get(axis)? * w);
         }
-        let ninv = n.cholesky()?.inverse();
+        let ninv = crate::linalg::cholesky(&n)?.inverse();
         Some(AxisFit { c: ninv * b, ninv })
     };
     // Two passes: the jitter term needs the velocity.
@@ -233,7 +233,7 @@ pub(crate) fn residual_variance<T: Real>(
         n += f * f.transpose();
         b += f * o.pos.transpose();
     }
-    let c = n.cholesky()?.inverse() * b;
+    let c = crate::linalg::cholesky(&n)?.inverse() * b;
     let mut rss = Vec3::zeros();
     for o in frames.iter_except(None) {
         let r = o.pos - c.transpose() * phi(o);

@@ -1,6 +1,7 @@
 //! Timestamped ball observations and a fixed-capacity window of the latest ones.
 
 use super::error::EstimateError;
+use crate::linalg::positive_definite;
 use crate::math::{Mat3, Real, Vec3, finite3, lit};
 
 /// Smallest standard deviation a frame's own covariance may give along any direction, m
@@ -83,20 +84,17 @@ fn validate_covariance<T: Real>(c: &Mat3<T>) -> Result<(), EstimateError> {
             "observation covariance (not symmetric)",
         ));
     }
-    // Symmetric 3×3: the eigenvalues are real; the smallest must be above the floor (which
-    // also makes the matrix positive definite) and the largest below the ceiling.
-    let eig = c.symmetric_eigenvalues();
-    let lo = eig
-        .iter()
-        .fold(T::max_value().unwrap_or_else(T::one), |m, v| m.min(*v));
-    let hi = eig.iter().fold(T::zero(), |m, v| m.max(*v));
+    // Symmetric 3×3: the eigenvalues are real. The smallest is above the floor σ²min when
+    // C − σ²min·I is positive definite (which also makes C so), the largest below the
+    // ceiling σ²max when σ²max·I − C is (Cholesky tests, `linalg`: no eigen-solver linked).
     let (min, max) = (lit::<T>(MIN_FRAME_SIGMA_M), lit::<T>(MAX_FRAME_SIGMA_M));
-    if !lo.is_finite() || lo < min * min {
+    let eye = Mat3::<T>::identity();
+    if !positive_definite(&(c - eye * (min * min))) {
         return Err(EstimateError::InvalidInput(
             "observation covariance (not positive definite, or σ below 10 µm)",
         ));
     }
-    if hi > max * max {
+    if !positive_definite(&(eye * (max * max) - c)) {
         return Err(EstimateError::InvalidInput(
             "observation covariance (σ above 0.1 m)",
         ));

@@ -487,7 +487,7 @@ pub fn outgoing_velocity_exact<T: Real>(
         }
         iterations += 1;
         let jac = landing_jacobian(&cur.landing, &cur.end, physics);
-        let Some(step) = jac.lu().solve(&(-cur.f)) else {
+        let Some(step) = crate::linalg::lu_solve(&jac, &(-cur.f)) else {
             return Err(StrikeError::NotConverged(
                 "exact method: singular landing Jacobian",
             ));

@@ -139,7 +139,7 @@ pub fn outgoing_velocity_paper<T: Real>(
                 let x = jtj.get((i, j)).copied().unwrap_or(T::zero());
                 if i == j { x + lambda * (x + eps) } else { x }
             });
-            let Some(chol) = damped.cholesky() else {
+            let Some(chol) = crate::linalg::cholesky(&damped) else {
                 lambda *= lit(10.0);
                 continue;
             };
