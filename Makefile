@@ -10,6 +10,9 @@ PY := $(VENV)/bin/python
 PIP := $(VENV)/bin/pip
 THUMB := thumbv7em-none-eabihf
 CARGO ?= cargo
+# The firmware's flash budget, bytes (issue 16's goal is 64 KiB = 65536; not met yet: see
+# docs/firmware.md). scripts/firmware_budget.sh also checks static RAM and panic symbols.
+FIRMWARE_FLASH_BUDGET := 106496
 
 .PHONY: demo test setup venv thumb qemu rust-checks firmware python-build python-test bench
 
@@ -49,6 +52,7 @@ rust-checks:
 firmware: thumb qemu
 	cd crates/firmware && $(CARGO) build --release --target-dir ../../target
 	cd crates/firmware && $(CARGO) clippy --release --target-dir ../../target -- -D warnings
+	FLASH_BUDGET=$(FIRMWARE_FLASH_BUDGET) scripts/firmware_budget.sh target/$(THUMB)/release/pingpong-firmware
 	$(CARGO) test --release --test firmware_replay -- --include-ignored
 
 python-build: venv

@@ -21,7 +21,7 @@ use crate::math::Real;
 pub fn cholesky<T: Real, const N: usize>(a: &SMatrix<T, N, N>) -> Option<Cholesky<T, N>> {
     let mut cols = a.data.0;
     for j in 0..N {
-        let (left, right) = cols.split_at_mut(j);
+        let (left, right) = cols.split_at_mut_checked(j)?;
         let col_j = right.first_mut()?;
         for col_k in left.iter() {
             let factor = -*col_k.get(j)?;
@@ -132,13 +132,14 @@ pub fn lu_solve<T: Real, const N: usize>(
         if piv != i {
             // The row swap of every column, and of the right-hand side (nalgebra applies
             // the recorded swaps to it in the same order).
-            for col in cols.iter_mut() {
-                col.swap(i, piv);
+            for row in cols.iter_mut().chain(core::iter::once(&mut x)) {
+                if let Ok([a, b]) = row.get_disjoint_mut([i, piv]) {
+                    core::mem::swap(a, b);
+                }
             }
-            x.swap(i, piv);
         }
         let inv_diag = T::one() / diag;
-        let (left, right) = cols.split_at_mut(i + 1);
+        let (left, right) = cols.split_at_mut_checked(i + 1)?;
         let coeffs = left.last_mut()?;
         for c in coeffs.iter_mut().skip(i + 1) {
             *c *= inv_diag;

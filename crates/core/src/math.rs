@@ -29,6 +29,25 @@ pub fn to_f64<T: Real>(x: T) -> f64 {
     nalgebra::try_convert::<T, f64>(x).unwrap_or(f64::NAN)
 }
 
+/// The unit vector along x, from its components: nalgebra's `Vector3::x()` writes through a
+/// bounds-checked index, which at `opt-level = "z"` links a panic path into the firmware.
+#[inline]
+pub fn ex<T: Real>() -> Vec3<T> {
+    Vec3::new(T::one(), T::zero(), T::zero())
+}
+
+/// The unit vector along y (see [`ex`]).
+#[inline]
+pub fn ey<T: Real>() -> Vec3<T> {
+    Vec3::new(T::zero(), T::one(), T::zero())
+}
+
+/// The unit vector along z (see [`ex`]).
+#[inline]
+pub fn ez<T: Real>() -> Vec3<T> {
+    Vec3::new(T::zero(), T::zero(), T::one())
+}
+
 /// `true` when `x` is neither NaN nor infinite.
 #[inline]
 pub fn finite<T: Real>(x: T) -> bool {

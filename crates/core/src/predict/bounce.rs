@@ -180,7 +180,7 @@ pub(crate) fn bounce_behind<T: Real>(
     let mut p = *start;
     // z(τ) backwards: the level r − z is < 0 above the table and reaches 0 at the take-off.
     let level = Level {
-        c: -Vec3::z(),
+        c: -crate::math::ez(),
         target: -r,
     };
     let mut hit = None;

@@ -12,7 +12,7 @@ use super::error::PredictError;
 use super::options::{PredictOptions, start};
 use super::search::{FlightPoint, Level, Refine, Way, locate};
 use crate::ball::{BallModel, BallState, Event};
-use crate::math::{Real, Vec3};
+use crate::math::{Real, ey, ez};
 
 /// Which way through the plane counts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -138,11 +138,11 @@ impl<T: Real> Plane<T> {
     pub(crate) fn level(&self) -> Level<T> {
         match *self {
             Plane::Height { z_m, .. } => Level {
-                c: Vec3::z(),
+                c: ez(),
                 target: z_m,
             },
             Plane::Y { y_m, .. } => Level {
-                c: Vec3::y(),
+                c: ey(),
                 target: y_m,
             },
         }
@@ -316,7 +316,7 @@ pub fn predict_crossing<T: Real>(
 mod tests {
     use super::*;
     use crate::ball::{Rollout, RolloutOptions};
-    use crate::math::{lit, to_f64};
+    use crate::math::{Vec3, lit, to_f64};
 
     /// A real serve (fixture id 1501): bounces at y ≈ 0.81, then at y ≈ −0.67, and rises
     /// through z = 0.25 at t ≈ 0.81 s.

@@ -28,7 +28,7 @@ pub const MAX_CANDIDATES: usize = 16;
 /// The ball has travelled `along_m` in −y from `y_ref` (frame T): `y_ref − y − along`.
 fn along<T: Real>(y_ref: T, along_m: T) -> Level<T> {
     Level {
-        c: -Vec3::y(),
+        c: -crate::math::ey(),
         target: along_m - y_ref,
     }
 }

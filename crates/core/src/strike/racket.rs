@@ -275,7 +275,7 @@ pub fn racket_for<T: Real>(
         }
         PaddleMotion::AlongY => {
             let beta = along_y_speed(v_in, &d, eps, kappa, tiny)?;
-            let c = d - Vec3::y() * (kappa * beta);
+            let c = d - crate::math::ey() * (kappa * beta);
             let Some(n) = Unit::try_new(c, tiny) else {
                 return Err(StrikeError::Infeasible(
                     "no paddle normal: the requested change is zero",

@@ -576,7 +576,7 @@ pub(crate) fn landing_jacobian<T: Real>(
 ) -> Matrix3<T> {
     let v = end.v;
     let a = phys.accel(&end.v, &end.w);
-    let dz = end.dp.transpose() * Vec3::z(); // ∂z/∂v0
+    let dz = end.dp.transpose() * crate::math::ez(); // ∂z/∂v0
     let shift = if v.z != T::zero() {
         dz / v.z
     } else {
@@ -584,8 +584,8 @@ pub(crate) fn landing_jacobian<T: Real>(
     };
     let dp = end.dp - v * shift.transpose();
     let dv = end.dv - a * shift.transpose();
-    let jx = dp.transpose() * Vec3::x();
-    let jy = dp.transpose() * Vec3::y();
+    let jx = dp.transpose() * crate::math::ex();
+    let jy = dp.transpose() * crate::math::ey();
     let h = landing.velocity.xy().norm();
     let dir = if h > T::zero() {
         Vec3::new(landing.velocity.x / h, landing.velocity.y / h, T::zero())

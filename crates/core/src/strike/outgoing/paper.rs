@@ -223,7 +223,7 @@ impl<T: Real> PaperSystem<T> {
         let v_l = a * (two * t) + b; // Su, eq. 13 at t_f
         let s = (self.speed * self.speed + v_l.z * v_l.z).sqrt(); // Su, text after eq. 15
         let pos = a * (t * t) + b * t - self.delta; // Su, eq. 14 (c = p_h, eq. 12)
-        let acc = a * two + v_l * (self.drag * s) + Vec3::z() * self.g; // Su, eq. 15
+        let acc = a * two + v_l * (self.drag * s) + crate::math::ez() * self.g; // Su, eq. 15
         let spd = (v_l.x * v_l.x + v_l.y * v_l.y - self.speed * self.speed) / (two * self.speed); // Su, eq. 16
         SVector::<T, 7>::from_fn(|i, _| match i {
             0 => pos.x,
@@ -247,7 +247,7 @@ impl<T: Real> PaperSystem<T> {
         let s = (self.speed * self.speed + v_l.z * v_l.z).sqrt();
         let mut m = Matrix3::identity() * (self.drag * s);
         if s > T::zero() {
-            m += v_l * Vec3::z().transpose() * (self.drag * v_l.z / s);
+            m += v_l * crate::math::ez().transpose() * (self.drag * v_l.z / s);
         }
         let h = Vec3::new(v_l.x, v_l.y, T::zero()) / self.speed;
         let ma = m * a * two;
@@ -324,7 +324,7 @@ pub(crate) fn paper_reduced<T: Real>(
     let v_l = Vec3::new(speed * delta.x / dist, speed * delta.y / dist, v_lz);
     let s = (speed * speed + v_lz * v_lz).sqrt();
     // b = v_L − 2a t_f with 2a = −(k_d s v_L + g ẑ).
-    let b = v_l + (v_l * (drag * s) + Vec3::z() * g) * t;
+    let b = v_l + (v_l * (drag * s) + crate::math::ez() * g) * t;
     if t > T::zero() && crate::math::finite3(&b) {
         Some((t, b))
     } else {
