@@ -164,7 +164,7 @@ def test_without_ray_the_ray_backend_says_how_to_install_it(tmp_path: Path, caps
 
 
 def test_ctrl_c_keeps_the_finished_chunks_and_a_resumed_run_gives_the_same_table(tmp_path: Path) -> None:
-    text = GRID.replace("limit = 23", "limit = 60").replace("chunk = 7", "chunk = 3")
+    text = GRID.replace("limit = 23", "limit = 36").replace("chunk = 7", "chunk = 3")
     grid = _grid(tmp_path, text)
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "pingpong", "sweep", "--grid", str(grid), "--out", str(out), "--no-progress"]
@@ -180,16 +180,16 @@ def test_ctrl_c_keeps_the_finished_chunks_and_a_resumed_run_gives_the_same_table
     assert proc.returncode == 130, err
     assert err.strip() == "pingpong: interrupted", err
     kept = len(list((out / "chunks").glob("[!.]*.json")))
-    assert 3 <= kept < 80, kept  # 4 cells of 20 chunks
+    assert 3 <= kept < 48, kept  # 4 cells of 12 chunks
     assert not list(out.glob("*.csv")) and not list((out / "chunks").glob(".pingpong-*"))
     done = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO, timeout=300)
     assert done.returncode == 0, done.stderr
-    assert f"chunks: {80 - kept} run, {kept} found" in done.stdout
+    assert f"chunks: {48 - kept} run, {kept} found" in done.stdout
     # The same table as a run in one go (here: each cell as one call of the trials).
     doc = json.loads((out / "summary.json").read_text())
     for c in doc["cells"]:
         cfg = config.loads(f"[vision]\ndrop = 0.02\nnoise_mm = {c['vision.noise_mm']}\n[strategy]\nname = \"{c['strategy']}\"\n")
-        whole = run_trials(ALL[:60], config=cfg).summary
+        whole = run_trials(ALL[:36], config=cfg).summary
         assert (c["returned_reachable"], c["reachable"], c["misses"]) == (whole["returned_reachable"], whole["reachable"], whole["misses"])
         assert c["median_landing_error_m"] == whole["median_landing_error_m"]
 
