@@ -230,7 +230,7 @@ def _parser() -> argparse.ArgumentParser:
     e.add_argument("--session", action="store_true", help="one predictor for the flights in order, reset between them, keeping what it learned (default: a fresh one per flight)")
     e.add_argument("--model", choices=("default", "real-flights-125hz"), default="default", help="the predictor's ball model (default: default, matched to MuJoCo)")
     e.add_argument("--learn-bounce", action="store_true", help="learn the table's bounce online (with --session: across flights; default off)")
-    e.add_argument("--learn-spin-prior", action="store_true", help="learn the incoming balls' spin as the next flight's prior (with --session; default off)")
+    e.add_argument("--learn-spin-prior", action=argparse.BooleanOptionalAction, default=True, help="learn the incoming balls' spin as the next flight's prior (with --session: across flights; default on)")
     e.add_argument("--json", type=_output_path, default=None, metavar="OUT", help="write the summary to OUT and per-flight records to OUT.flights.jsonl")
     e.add_argument("--plot", type=_output_path, default=None, metavar="PNG", help="error against horizon and the per-flight scatter")
     return parser

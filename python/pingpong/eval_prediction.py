@@ -65,7 +65,7 @@ class EvalOptions:
     #: The predictor's ball model and bounce learning (:class:`pingpong.Predictor`).
     model: Literal["default", "real-flights-125hz"] = "default"
     learn_bounce: bool = False
-    learn_spin_prior: bool = False
+    learn_spin_prior: bool = True
 
     def predictor(self) -> Predictor:
         """A fresh predictor with these options."""

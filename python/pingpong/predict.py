@@ -114,7 +114,8 @@ class Predictor:
             the bounces seen, across :meth:`reset` (``docs/estimation.md``).
         learn_spin_prior: learn the incoming balls' spin (mean and spread in the ball's
             axes) from the bounces seen, as the prior of the next flight's spin, across
-            :meth:`reset` (``docs/estimation.md``, "The learned spin prior").
+            :meth:`reset` (default on; ``docs/estimation.md``, "The learned spin prior";
+            :meth:`reset_spin_prior` forgets it).
 
     Raises:
         ValueError: non-finite or out-of-range parameters, an unknown model.
@@ -127,7 +128,7 @@ class Predictor:
         time_jitter_sigma_s: float = 0.0003,
         model: Literal["default", "real-flights-125hz"] = "default",
         learn_bounce: bool = False,
-        learn_spin_prior: bool = False,
+        learn_spin_prior: bool = True,
     ) -> None:
         for name, flag in (("learn_bounce", learn_bounce), ("learn_spin_prior", learn_spin_prior)):
             if not isinstance(flag, bool):

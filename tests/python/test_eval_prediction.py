@@ -102,7 +102,7 @@ def test_a_session_learns_the_real_tables_bounce(tmp_path: Path, capsys: pytest.
 
 def test_a_session_learns_the_opponents_spin(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "spin.json"
-    argv = ["eval-prediction", "--tracks", str(REAL), "--fit-table", "--observe-frames", "20", "--session", "--learn-spin-prior", "--json", str(out)]
+    argv = ["eval-prediction", "--tracks", str(REAL), "--fit-table", "--observe-frames", "20", "--session", "--json", str(out)]
     assert main(argv) == 0
     assert "spin prior at the end: topspin" in capsys.readouterr().out
     s = json.loads(out.read_text())

@@ -143,8 +143,8 @@ def test_model_presets_and_the_learned_bounce_map() -> None:
 def test_the_learned_spin_prior_and_the_adapted_noise() -> None:
     with pytest.raises(TypeError, match="learn_spin_prior"):
         pingpong.Predictor(learn_spin_prior="yes")  # type: ignore[arg-type]
-    off = pingpong.Predictor()
-    on = pingpong.Predictor(learn_spin_prior=True)
+    off = pingpong.Predictor(learn_spin_prior=False)
+    on = pingpong.Predictor()
     tr = truth()
     for seed in range(6):
         for p in (off, on):

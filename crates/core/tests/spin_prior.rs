@@ -169,8 +169,8 @@ fn a_young_track_predicts_its_bounce_better_with_the_learned_prior() {
 }
 
 #[test]
-fn off_by_default_and_forgotten_on_request() {
-    assert!(!EstimatorParams::<f64>::default().learn_spin_prior);
+fn on_by_default_nothing_learned_when_off_and_forgotten_on_request() {
+    assert!(EstimatorParams::<f64>::default().learn_spin_prior);
     let model = BallModel::<f64>::default();
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(5);
     let mut off = Estimator::<f64>::new(params(false), model).expect("valid");

@@ -65,7 +65,7 @@ impl PyPredictor {
         time_jitter_sigma_s = 0.0003,
         model = "default",
         learn_bounce = false,
-        learn_spin_prior = false,
+        learn_spin_prior = true,
     ))]
     fn new(
         meas_sigma_m: f64,

@@ -83,7 +83,8 @@ pub struct EstimatorParams<T: Real> {
     pub bounce_memory: u32,
     /// Learn the incoming balls' spin as the prior of the next track's spin: mean and spread
     /// in the ball's own axes, from the spin each bounce's incoming track carries
-    /// (`estimate/spin_prior.rs`, an empirical-Bayes prior; default false).
+    /// (`estimate/spin_prior.rs`, an empirical-Bayes prior; default true: a new flight
+    /// starts from what the earlier ones taught, kept across `reset()` like the noise).
     pub learn_spin_prior: bool,
     /// Memory of the spin prior, bounces (default 30; 1..=10 000).
     pub spin_prior_memory: u32,
@@ -128,7 +129,7 @@ impl<T: Real> Default for EstimatorParams<T> {
             bounce_real_spin_sigma_rad_s: lit(30.0),
             learn_bounce: false,
             bounce_memory: 30,
-            learn_spin_prior: false,
+            learn_spin_prior: true,
             spin_prior_memory: 30,
             usable_min_frames: 6,
             usable_max_rejections: 1,
