@@ -1,5 +1,15 @@
 #![no_std]
 #![warn(clippy::std_instead_of_core)]
+// No panicking index, unwrap, expect or panic in the product code (tests may).
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::indexing_slicing,
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic
+    )
+)]
 //! pingpong-core: the timing-critical part of the pingpong table-tennis robot.
 //!
 //! `no_std`, no `alloc`: every buffer has its capacity in its type, every loop has an

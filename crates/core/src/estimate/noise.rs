@@ -116,12 +116,9 @@ impl<T: Real> MeasurementNoise<T> {
     /// (`(P⁻)_ii + σ_t² v_i²`).
     pub(crate) fn add_innovation(&mut self, y: &Vec3<T>, s: &Vec3<T>, other: &Vec3<T>) {
         let cap = lit::<T>(SAMPLE_CAP);
-        let r = Vec3::from_fn(|i, _| {
-            let yi = y[i];
-            (yi * yi).min(cap * s[i]) - other[i]
-        });
-        let w = Vec3::from_fn(|i, _| {
-            let f = (s[i] - other[i]) / s[i];
+        let r = y.zip_zip_map(s, other, |yi, si, oi| (yi * yi).min(cap * si) - oi);
+        let w = s.zip_map(other, |si, oi| {
+            let f = (si - oi) / si;
             f * f
         });
         self.push(r, w);
@@ -131,7 +128,7 @@ impl<T: Real> MeasurementNoise<T> {
     /// `SAMPLE_CAP` × the adapted variance plus `other` (the fit's non-noise variance).
     pub(crate) fn add_fit_residual(&mut self, rss_per_dof: &Vec3<T>, other: &Vec3<T>) {
         let cap = lit::<T>(SAMPLE_CAP);
-        let r = Vec3::from_fn(|i, _| rss_per_dof[i].min(cap * (self.var[i] + other[i])) - other[i]);
+        let r = rss_per_dof.zip_zip_map(&self.var, other, |r, v, o| r.min(cap * (v + o)) - o);
         self.push(r, Vec3::repeat(T::one()));
     }
 
