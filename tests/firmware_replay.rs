@@ -71,8 +71,11 @@ fn firmware_under_qemu_matches_the_host() {
         .expect("run cargo");
     assert!(build.success(), "firmware build failed");
     let elf = target.join("thumbv7em-none-eabihf/release/pingpong-firmware");
+    // -icount shift=0: 1 ns of virtual time per instruction, which the firmware's tick
+    // meter reads with SysTick (crates/firmware/src/measure.rs).
     let run = Command::new("qemu-system-arm")
         .args(["-M", "mps2-an386", "-cpu", "cortex-m4", "-nographic"])
+        .args(["-icount", "shift=0"])
         .args(["-semihosting-config", "enable=on,target=native", "-kernel"])
         .arg(&elf)
         .output()
@@ -83,5 +86,48 @@ fn firmware_under_qemu_matches_the_host() {
         run.status
     );
     let qemu = String::from_utf8(run.stdout).expect("utf-8");
-    compare(&qemu, &host_replay(), 2e-6);
+    // The measurement lines follow the replay's; the rest is compared with the host.
+    let (replayed, measured) = qemu
+        .split_once("\nstack high-water: ")
+        .expect("a stack high-water line after the replay");
+    compare(&format!("{replayed}\n"), &host_replay(), 2e-6);
+    let measured: Vec<&str> = measured.lines().collect();
+    let [stack, ram, ticks] = measured[..] else {
+        panic!("three measurement lines: {measured:?}");
+    };
+    let bytes = |s: &str| -> u64 {
+        s.strip_suffix(" B")
+            .and_then(|n| n.parse().ok())
+            .unwrap_or_else(|| panic!("`N B`: {s}"))
+    };
+    // Stack and static RAM guards (docs/firmware.md: the stack's goal, 16 KiB, is not met
+    // yet; static RAM holds the controller and the meter).
+    let stack = bytes(stack);
+    assert!(
+        stack > 1024 && stack <= STACK_GUARD_B,
+        "stack high-water {stack} B"
+    );
+    let ram = bytes(ram.strip_prefix("static RAM: ").expect("static RAM line"));
+    assert!(ram <= 16 * 1024, "static RAM {ram} B");
+    // `tick instructions: frame p50 A p99 B max C; idle p50 D max E`, ordered.
+    let n: Vec<u64> = ticks
+        .strip_prefix("tick instructions: frame p50 ")
+        .map(|r| {
+            r.replace(" p99 ", " ")
+                .replace(" max ", " ")
+                .replace("; idle p50 ", " ")
+        })
+        .expect("tick instructions line")
+        .split(' ')
+        .map(|x| x.parse().expect("a count"))
+        .collect();
+    let [f50, f99, fmax, i50, imax] = n[..] else {
+        panic!("five counts: {ticks}");
+    };
+    assert!(0 < f50 && f50 <= f99 && f99 <= fmax, "{ticks}");
+    assert!(0 < i50 && i50 <= imax && i50 < f50, "{ticks}");
 }
+
+/// The firmware's stack high-water guard, bytes: above today's 27,856 B (the goal, 16 KiB,
+/// is not met: the strike selection's frames, docs/firmware.md).
+const STACK_GUARD_B: u64 = 32 * 1024;

@@ -150,6 +150,20 @@ fn write_micro<T: Real, W: Write>(out: &mut W, x: T) -> core::fmt::Result {
         .try_for_each(|&d| out.write_char(char::from(d)))
 }
 
+/// Measures each controller tick of a replay (the firmware's instruction counter,
+/// `crates/firmware/src/measure.rs`); `()` measures nothing.
+pub trait TickMeter {
+    /// Just before the controller's `tick`.
+    fn start(&mut self);
+    /// Just after it; `frame` tells whether the tick had a new ball frame.
+    fn stop(&mut self, frame: bool);
+}
+
+impl TickMeter for () {
+    fn start(&mut self) {}
+    fn stop(&mut self, _frame: bool) {}
+}
+
 /// Replays `frames` through a controller built from `cfg`, ticking every `tick_us` from
 /// the first frame's time until [`TAIL_TICKS`] after the last one, and writes one line per
 /// 10th tick and per tick with an event: `tick phase plan_id event X Y Z S P`.
@@ -158,6 +172,20 @@ pub fn replay<T: Real, W: Write>(
     frames: &[u8],
     tick_us: u64,
     out: &mut W,
+) -> Result<ReplaySummary, ControlError> {
+    let mut c = Controller::new(cfg)?;
+    replay_on(&mut c, frames, tick_us, out, &mut ())
+}
+
+/// [`replay`] through an existing, freshly built controller `c` (the firmware keeps it in a
+/// static, off the stack it measures), with `meter` around every controller tick (nothing
+/// else inside the measurement: not the frame decoding, not the output).
+pub fn replay_on<T: Real, W: Write, M: TickMeter>(
+    c: &mut Controller<T>,
+    frames: &[u8],
+    tick_us: u64,
+    out: &mut W,
+    meter: &mut M,
 ) -> Result<ReplaySummary, ControlError> {
     if tick_us == 0 {
         return Err(ControlError::InvalidInput("tick_us must be > 0"));
@@ -171,7 +199,6 @@ pub fn replay<T: Real, W: Write>(
             "no complete frame in the recording",
         ));
     };
-    let mut c = Controller::new(cfg)?;
     let mut summary = ReplaySummary::default();
     let mut next = 0usize;
     let end_us = last.t_us.saturating_add(TAIL_TICKS.saturating_mul(tick_us));
@@ -192,7 +219,10 @@ pub fn replay<T: Real, W: Write>(
             next += 1;
             summary.frames += 1;
         }
+        let with_frame = frame.is_some();
+        meter.start();
         let cmd = c.tick(now, frame, false);
+        meter.stop(with_frame);
         match cmd.event {
             Some(ControlEvent::Planned) => summary.plans += 1,
             Some(ControlEvent::Hit) => summary.hits += 1,
