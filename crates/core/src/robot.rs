@@ -39,8 +39,14 @@ impl Axis {
 
     /// This axis's entry of a per-axis array.
     pub fn of<U>(self, per_axis: &[U; AXES]) -> &U {
-        let [first, ..] = per_axis;
-        per_axis.get(self.index()).unwrap_or(first)
+        let [x, y, z, s, p] = per_axis;
+        match self {
+            Axis::X => x,
+            Axis::Y => y,
+            Axis::Z => z,
+            Axis::S => s,
+            Axis::P => p,
+        }
     }
 
     /// This axis's entry of a per-axis array, mutable.

@@ -214,11 +214,14 @@ impl<T: Real> AxisDrivers<T> {
         let window_end_us = now_us.saturating_add(u64::from(self.cfg.period_us));
         let period_s = lit::<T>(f64::from(self.cfg.period_us) * 1e-6);
         let mut out = [AxisOutput::Steps(0); AXES];
-        for (i, (o, d)) in out.iter_mut().zip(self.drivers.iter_mut()).enumerate() {
-            let axis = Axis::ALL.get(i).copied().unwrap_or(Axis::X);
+        let per_axis = out
+            .iter_mut()
+            .zip(self.drivers.iter_mut())
+            .zip(Axis::ALL)
+            .zip(self.hold.iter().zip(measured.iter()));
+        for (((o, d), axis), (&hold, &m)) in per_axis {
             let traj = self.plan.axis(axis);
             let following = self.plan_id != 0;
-            let hold = self.hold.get(i).copied().unwrap_or(T::zero());
             *o = match d {
                 Driver::Stepper(s) => {
                     let mut sink = |ev: StepEvent| on_step(axis, ev);
@@ -237,7 +240,6 @@ impl<T: Real> AxisDrivers<T> {
                     AxisOutput::Steps(s.count)
                 }
                 Driver::Servo(s) => {
-                    let m = measured.get(i).copied().unwrap_or(T::zero());
                     let t = plan_time(now_us, self.plan_t0_us);
                     let cmd = if following {
                         let now = traj.at_time(t).pos;
@@ -382,7 +384,7 @@ fn stepper_window<T: Real, F: FnMut(StepEvent)>(
         }
         calls += 1;
         let k = g.fill_step_times(&mut buf)?;
-        for ev in buf.get(..k).unwrap_or(&[]) {
+        for ev in buf.iter().take(k) {
             let mut tick = base.saturating_add(ev.tick);
             if let Some(last) = s.last {
                 let gap = if last.dir == ev.dir {
