@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -194,16 +192,15 @@ def test_ctrl_c_keeps_the_finished_chunks_and_a_resumed_run_gives_the_same_table
         assert c["median_landing_error_m"] == whole["median_landing_error_m"]
 
 
-def test_a_local_ray_gives_the_local_results_bit_for_bit(tmp_path: Path) -> None:
+def test_a_local_ray_gives_the_local_results_bit_for_bit(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     pytest.importorskip("ray")
+    monkeypatch.setenv("RAY_USAGE_STATS_ENABLED", "0")
     g = sweep.load_grid(_grid(tmp_path))
     local, on_ray = tmp_path / "local", tmp_path / "ray"
     local.mkdir()
     on_ray.mkdir()
     a = sweep.run_sweep(g, local, "local")
-    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
     b = sweep.run_sweep(g, on_ray, "ray")
     assert b.ran == 16 and a.cells == b.cells
     for f in sorted((local / "chunks").iterdir()):
         assert json.loads(f.read_text())["trials"] == json.loads((on_ray / "chunks" / f.name).read_text())["trials"]
-    shutil.rmtree(on_ray)
