@@ -237,11 +237,11 @@ const MSG_SPEED: [&str; AXES] = [
     "P: the strike velocity exceeds vel_max",
 ];
 
-fn msg(table: &[&'static str; AXES], axis: usize) -> &'static str {
-    table.get(axis).copied().unwrap_or("axis")
+fn msg(table: &[&'static str; AXES], axis: Axis) -> &'static str {
+    axis.of::<&'static str>(table)
 }
 
-fn fail_msg(fail: AxisFail, axis: usize) -> &'static str {
+fn fail_msg(fail: AxisFail, axis: Axis) -> &'static str {
     match fail {
         AxisFail::TooShort => msg(&MSG_TOO_SHORT, axis),
         AxisFail::Unreachable => msg(&MSG_UNREACHABLE, axis),
@@ -278,7 +278,7 @@ fn axis_requests<T: Real>(
         .zip(input.current.iter())
         .zip(input.strike_pose.iter().zip(input.strike_velocity.iter()))
         .zip(input.home.iter());
-    for (i, ((((r, lim), cur), (&p1, &v1)), &home)) in per_axis.enumerate() {
+    for (((((r, lim), cur), (&p1, &v1)), &home), i) in per_axis.zip(Axis::ALL) {
         let all_finite = cur.pos.is_finite()
             && cur.vel.is_finite()
             && cur.acc.is_finite()
@@ -347,12 +347,12 @@ fn approaches<T: Real>(
     limits: &GantryLimits<T>,
     t: T,
     out: &mut [axis_profile::Approach<T>; AXES],
-) -> Result<(), (usize, AxisFail)> {
-    for (i, ((o, r), lim)) in out
+) -> Result<(), (Axis, AxisFail)> {
+    for (((o, r), lim), i) in out
         .iter_mut()
         .zip(reqs.iter())
         .zip(limits.axes.iter())
-        .enumerate()
+        .zip(Axis::ALL)
     {
         *o = axis_profile::approach(r.p0, r.v0, r.p1, r.v1, t, lim).map_err(|f| (i, f))?;
     }
@@ -481,7 +481,7 @@ fn solve<T: Real>(
 
 /// The error for an approach that `fail`s on `axis`: `TimeInfeasible` with the earliest
 /// strike time that works, or `Infeasible` when none does.
-fn refusal<T: Real>(fail: AxisFail, axis: usize, earliest: Option<T>) -> PlanError {
+fn refusal<T: Real>(fail: AxisFail, axis: Axis, earliest: Option<T>) -> PlanError {
     let reason = fail_msg(fail, axis);
     match earliest {
         Some(t) => PlanError::TimeInfeasible {
@@ -607,12 +607,12 @@ pub fn plan_stop<T: Real>(
     let mut out = StrikeTrajectory::default();
     let mut t_stopped = T::zero();
     let mut duration = T::zero();
-    for (i, ((traj, cur), lim)) in out
+    for (((traj, cur), lim), axis) in out
         .axes
         .iter_mut()
         .zip(current.iter())
         .zip(limits.axes.iter())
-        .enumerate()
+        .zip(Axis::ALL)
     {
         if !(cur.pos.is_finite() && cur.vel.is_finite() && (!any_jerk || cur.acc.is_finite())) {
             return Err(PlanError::InvalidInput("current axis state is not finite"));
@@ -634,7 +634,7 @@ pub fn plan_stop<T: Real>(
         s.acc = T::zero();
         s.pos = s.pos.max(lim.min).min(lim.max);
         t_stopped = t_stopped.max(t);
-        if let Some(target) = home.as_ref().and_then(|h| h.get(i)) {
+        if let Some(target) = home.as_ref().map(|h| axis.of(h)) {
             if !target.is_finite() || *target < lim.min || *target > lim.max {
                 return Err(PlanError::Infeasible("home is outside the travel"));
             }

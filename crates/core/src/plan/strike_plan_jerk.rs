@@ -59,13 +59,13 @@ fn approaches_mixed<T: Real>(
     a0s: &[T; AXES],
     limits: &GantryLimits<T>,
     t: T,
-) -> Result<[AxisApproach<T>; AXES], (usize, AxisFail)> {
+) -> Result<[AxisApproach<T>; AXES], (Axis, AxisFail)> {
     let mut out = [AxisApproach::default(); AXES];
     let per_axis = out
         .iter_mut()
         .zip(reqs.iter().zip(a0s.iter()))
         .zip(limits.axes.iter());
-    for (i, ((o, (r, &a0)), lim)) in per_axis.enumerate() {
+    for (((o, (r, &a0)), lim), i) in per_axis.zip(Axis::ALL) {
         *o = axis_approach(r, a0, lim, t).map_err(|f| (i, f))?;
     }
     Ok(out)
@@ -169,7 +169,7 @@ fn jerk_requests<T: Real>(
         .iter_mut()
         .zip(reqs.iter())
         .zip(limits.axes.iter().zip(input.current.iter()));
-    for (i, ((a0, r), (lim, cur))) in per_axis.enumerate() {
+    for (((a0, r), (lim, cur)), i) in per_axis.zip(Axis::ALL) {
         let Some(j) = lim.jerk_max else {
             continue;
         };
