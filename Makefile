@@ -53,6 +53,7 @@ rust-checks:
 firmware: thumb qemu
 	cd crates/firmware && $(CARGO) build --release --target-dir ../../target
 	cd crates/firmware && $(CARGO) clippy --release --target-dir ../../target -- -D warnings
+	$(CARGO) clippy -p pingpong-core --no-default-features -- -D warnings
 	FLASH_BUDGET=$(FIRMWARE_FLASH_BUDGET) scripts/firmware_budget.sh target/$(THUMB)/release/pingpong-firmware
 	$(CARGO) test --release --test firmware_replay -- --include-ignored
 
