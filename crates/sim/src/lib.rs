@@ -34,6 +34,7 @@ pub mod launcher;
 pub mod opponent;
 pub mod paddle;
 pub mod referee;
+pub mod remote;
 pub mod replay;
 pub mod rng;
 pub mod run_config;

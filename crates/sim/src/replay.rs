@@ -447,6 +447,7 @@ pub fn run_replay_trial(
             Ok((launch, reachability_of(setup, &mut ball)))
         },
         &mut |_| {},
+        &crate::remote::ControllerChoice::F64,
     )
 }
 

@@ -8,6 +8,7 @@
 //!                     --json OUT
 //! pingpong-sim trials --launcher --limit N … --json OUT
 //! pingpong-sim trials --tracks FILE [--fit-table] [--limit N] … --json OUT
+//! pingpong-sim trials --states FILE … --controller f64|f32|qemu [--firmware ELF] --json OUT
 //! pingpong-sim rally --seed S --max-strokes N [--strategy …] [--json OUT]
 //! pingpong-sim --config FILE.toml trials|rally …
 //! ```
@@ -35,6 +36,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use pingpong_core::strike::Strategy;
 use pingpong_sim::config::VisionModel;
 use pingpong_sim::files::{AtomicFile, FileError, check_outputs, read_input};
+use pingpong_sim::remote::{ControllerChoice, QemuOptions};
 use pingpong_sim::replay::{Replay, load_replays, run_replay_trials};
 use pingpong_sim::run_config::{
     HEIGHT_M_RANGE, JITTER_MS_RANGE, LATENCY_MS_RANGE, NOISE_MM_RANGE, PIXEL_NOISE_PX_RANGE,
@@ -42,7 +44,7 @@ use pingpong_sim::run_config::{
 };
 use pingpong_sim::states::load_states;
 use pingpong_sim::trial::{
-    Incoming, TrialError, TrialRecord, TrialSetup, run_rally, run_trials, summarise,
+    Incoming, TrialError, TrialRecord, TrialSetup, run_rally, run_trials_on, summarise,
 };
 
 #[derive(Parser, Debug)]
@@ -162,8 +164,27 @@ struct TrialsArgs {
     /// extension `.trials.jsonl`.
     #[arg(long, value_name = "OUT")]
     json: PathBuf,
+    /// The controller: the core's in f64 (default), the firmware's twin in f32 over the
+    /// wire protocol in this process, or the firmware image under qemu-system-arm over its
+    /// UART (docs/wire.md); not with --tracks.
+    #[arg(long, value_enum, default_value = "f64")]
+    controller: ControllerArg,
+    /// With --controller qemu: the serial-mode firmware image (ELF).
+    #[arg(
+        long,
+        value_name = "ELF",
+        default_value = "target/thumbv7em-none-eabihf/release/pingpong-firmware-serial"
+    )]
+    firmware: PathBuf,
     #[command(flatten)]
     world: WorldArgs,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum ControllerArg {
+    F64,
+    F32,
+    Qemu,
 }
 
 #[derive(Args, Debug)]
@@ -436,6 +457,16 @@ fn trials(a: &TrialsArgs, file: &RunConfig, config: Option<&Path>) -> Result<(),
         b.build().map_err(|e| CliError::Threads(e.to_string()))?
     };
     let threads = pool.current_num_threads();
+    let choice = match a.controller {
+        ControllerArg::F64 => ControllerChoice::F64,
+        ControllerArg::F32 => ControllerChoice::F32,
+        ControllerArg::Qemu => ControllerChoice::Qemu(QemuOptions::new(a.firmware.clone())),
+    };
+    if replays.is_some() && choice != ControllerChoice::F64 {
+        return Err(CliError::Trial(TrialError::Setup(
+            "--tracks runs the f64 controller only (--controller f64)",
+        )));
+    }
     let mut strategies = a.strategy.clone();
     if strategies.is_empty() {
         strategies.push(cfg.strategy.name.into());
@@ -463,7 +494,7 @@ fn trials(a: &TrialsArgs, file: &RunConfig, config: Option<&Path>) -> Result<(),
         let progress = |n: usize| bar.set_position(offset + n as u64);
         let results = pool.install(|| match &replays {
             Some(r) => run_replay_trials(&setup, seed, r, &progress),
-            None => run_trials(&setup, seed, &incoming, &progress),
+            None => run_trials_on(&setup, seed, 0, &incoming, &choice, &progress),
         });
         let wall = t0.elapsed().as_secs_f64();
         let mut records: Vec<TrialRecord> = Vec::with_capacity(results.len());
@@ -484,7 +515,9 @@ fn trials(a: &TrialsArgs, file: &RunConfig, config: Option<&Path>) -> Result<(),
             serde_json::to_writer(&mut rec_out, r).map_err(|e| io(e.into()))?;
             writeln!(rec_out).map_err(io)?;
         }
-        summaries.push(summarise(name, seed, &records, errors, wall, threads));
+        let mut summary = summarise(name, seed, &records, errors, wall, threads);
+        summary.controller = choice.name().to_string();
+        summaries.push(summary);
     }
     bar.finish_and_clear();
     if ok_trials == 0 {

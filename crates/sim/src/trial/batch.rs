@@ -5,7 +5,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
-use super::{Incoming, TrialError, TrialRecord, TrialSetup, run_trial};
+use super::{Incoming, TrialError, TrialRecord, TrialSetup, run_trial, run_trial_on};
+use crate::remote::ControllerChoice;
 
 /// Runs `run(i, &items[i])` for every item in parallel on rayon's pool; `progress` is called
 /// with the number of trials done after each one. Results are in item order.
@@ -49,5 +50,20 @@ pub fn run_trials_from(
 ) -> Vec<Result<TrialRecord, TrialError>> {
     par_trials(incoming, progress, |i, inc| {
         run_trial(setup, seed, first_index + i, inc)
+    })
+}
+
+/// [`run_trials_from`] with the chosen controller (`crate::remote`): with QEMU, one
+/// emulator per trial.
+pub fn run_trials_on(
+    setup: &TrialSetup,
+    seed: u64,
+    first_index: u64,
+    incoming: &[Incoming],
+    choice: &ControllerChoice,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Vec<Result<TrialRecord, TrialError>> {
+    par_trials(incoming, progress, |i, inc| {
+        run_trial_on(setup, seed, first_index + i, inc, choice)
     })
 }

@@ -53,12 +53,12 @@ mod setup;
 mod summary;
 
 pub(crate) use batch::par_trials;
-pub use batch::{run_trials, run_trials_from};
+pub use batch::{run_trials, run_trials_from, run_trials_on};
 pub use oracle::{Oracle, OracleBall, OracleRecord, reachability, reachability_of};
 pub use rally::{RallyRecord, run_rally};
 pub use record::{ControllerRecord, DriveRecord, StrikeComparison, TrialRecord};
 pub(crate) use run::run_trial_with;
-pub use run::{Tick, run_trial, run_trial_observed};
+pub use run::{Tick, run_trial, run_trial_observed, run_trial_on};
 pub use setup::{Incoming, TrialSetup, trial_seed};
 pub use summary::{Summary, summarise};
 
@@ -82,6 +82,8 @@ pub enum TrialError {
     Launch(LaunchError),
     /// A setup value is out of range.
     Setup(&'static str),
+    /// The controller across the wire failed (`crate::remote`).
+    Remote(crate::remote::RemoteError),
 }
 
 impl core::fmt::Display for TrialError {
@@ -93,6 +95,7 @@ impl core::fmt::Display for TrialError {
             TrialError::Drive(e) => write!(f, "axis drivers: {e}"),
             TrialError::Launch(e) => write!(f, "launcher: {e}"),
             TrialError::Setup(e) => write!(f, "trial setup: {e}"),
+            TrialError::Remote(e) => write!(f, "remote controller: {e}"),
         }
     }
 }

@@ -58,7 +58,7 @@ pub fn run_rally(
     let wall = Instant::now();
     let mut sim = setup.sim.clone();
     sim.opponent.enabled = true;
-    let mut l = Loop::new(setup, sim, seed)?;
+    let mut l = Loop::new(setup, sim, seed, &crate::remote::ControllerChoice::F64)?;
     let first = l.world.launch_drawn().map_err(TrialError::Launch)?;
     let mut reach = VecDeque::new();
     reach.push_back(reachability(setup, l.world.physics(), &first.state).reachable);

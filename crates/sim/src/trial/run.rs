@@ -21,6 +21,7 @@ use crate::drive::axis_commands;
 use crate::gantry::AxisCommands;
 use crate::launcher::Launch;
 use crate::referee::{StrokeRecord, Verdict};
+use crate::remote::{self, ControllerChoice, Remote};
 use crate::world::{World, WorldEvent};
 
 /// One control tick of a trial as an observer of [`run_trial_observed`] sees it, after
@@ -59,10 +60,19 @@ pub(super) struct Loop {
     last: Commands<f64>,
     before: [AxisState<f64>; AXES],
     fed: Option<CoreObservation<f64>>,
+    /// The controller across the wire, when the trial runs one (`crate::remote`): it
+    /// ticks instead of `ctrl` and `drivers`, which then stay at home unused.
+    remote: Option<Remote>,
+    remote_phase: Phase,
 }
 
 impl Loop {
-    pub(super) fn new(setup: &TrialSetup, sim: SimConfig, seed: u64) -> Result<Self, TrialError> {
+    pub(super) fn new(
+        setup: &TrialSetup,
+        sim: SimConfig,
+        seed: u64,
+        choice: &ControllerChoice,
+    ) -> Result<Self, TrialError> {
         let clock_offset_us = sim.vision.clock_offset_us;
         let world = World::new(sim, seed)?;
         let ctrl = Controller::new(setup.controller).map_err(TrialError::Controller)?;
@@ -72,11 +82,24 @@ impl Loop {
         // The first tick: no frame, the axes hold home.
         let c = ctrl.tick(now, None, false);
         let out = drivers.update_from(&ctrl, &c, now, &world.joints().pos)?;
+        let mut cmds = axis_commands(&out);
+        let mut remote = None;
+        if *choice != ControllerChoice::F64 {
+            let hello = remote::hello(setup, now).map_err(TrialError::Remote)?;
+            let mut r = Remote::connect(choice, &hello)
+                .map_err(TrialError::Remote)?
+                .ok_or(TrialError::Setup("no remote controller"))?;
+            let reply = r
+                .tick(now, None, &world.joints().pos)
+                .map_err(TrialError::Remote)?;
+            cmds = remote::axis_commands(&reply.commands);
+            remote = Some(r);
+        }
         Ok(Self {
             world,
             ctrl,
             drivers,
-            cmds: axis_commands(&out),
+            cmds,
             frames: VecDeque::with_capacity(4),
             stats: ControllerRecord::default(),
             last_strike: None,
@@ -87,7 +110,17 @@ impl Loop {
             last: c,
             before: c.reference,
             fed: None,
+            remote,
+            remote_phase: Phase::Waiting,
         })
+    }
+
+    /// The controller's phase after the last tick.
+    pub(super) fn phase(&self) -> Phase {
+        match self.remote {
+            Some(_) => self.remote_phase,
+            None => self.ctrl.phase(),
+        }
     }
 
     fn tick_view(&self) -> Tick<'_> {
@@ -133,6 +166,10 @@ impl Loop {
         if frame.is_some() {
             self.stats.frames += 1;
         }
+        if self.remote.is_some() {
+            self.remote_step(now, frame.as_ref(), &measured)?;
+            return Ok(opponent_missed);
+        }
         self.before = self.ctrl.reference(now);
         self.fed = frame;
         let c = self.ctrl.tick(now, frame, false);
@@ -167,6 +204,44 @@ impl Loop {
         let outputs = self.drivers.update_from(&self.ctrl, &c, now, &measured)?;
         self.cmds = axis_commands(&outputs);
         Ok(opponent_missed)
+    }
+
+    /// The tick of a controller across the wire: the same counts as the local tick's (no
+    /// predicted covariance: the device does not send its estimator's).
+    fn remote_step(
+        &mut self,
+        now: u64,
+        frame: Option<&CoreObservation<f64>>,
+        measured: &[f64; AXES],
+    ) -> Result<(), TrialError> {
+        let Some(r) = self.remote.as_mut() else {
+            return Ok(());
+        };
+        let reply = r.tick(now, frame, measured).map_err(TrialError::Remote)?;
+        self.stats.frames_refused += reply.frames_refused;
+        self.remote_phase = reply.commands.phase.into();
+        if reply.strike.is_some() {
+            self.last_strike = reply.strike;
+        }
+        match reply.commands.event.map(ControlEvent::from) {
+            Some(ControlEvent::Planned) => {
+                self.stats.plans += 1;
+                self.last_strike_cov = None;
+            }
+            Some(ControlEvent::Hit) => {
+                self.stats.hits += 1;
+                self.hit_strike = self.last_strike;
+                self.hit_strike_cov = None;
+            }
+            Some(ControlEvent::Abandoned(a)) => {
+                self.stats.abandons += 1;
+                self.stats.abandoned.get_or_insert(abandon_name(a));
+            }
+            Some(ControlEvent::FrameRefused) => self.stats.frames_refused += 1,
+            _ => {}
+        }
+        self.cmds = remote::axis_commands(&reply.commands);
+        Ok(())
     }
 
     fn world_s(&self, t_us: u64) -> f64 {
@@ -221,6 +296,42 @@ pub fn run_trial(
     run_trial_observed(setup, seed, index, incoming, &mut |_| {})
 }
 
+/// [`run_trial`] with the chosen controller (`crate::remote`).
+pub fn run_trial_on(
+    setup: &TrialSetup,
+    seed: u64,
+    index: u64,
+    incoming: &Incoming,
+    choice: &ControllerChoice,
+) -> Result<TrialRecord, TrialError> {
+    run_trial_with(
+        setup,
+        seed,
+        index,
+        &mut start_incoming(setup, incoming),
+        &mut |_| {},
+        choice,
+    )
+}
+
+/// Puts `incoming` into play; returns it and the oracle's verdict.
+fn start_incoming<'a>(
+    setup: &'a TrialSetup,
+    incoming: &'a Incoming,
+) -> impl FnMut(&mut World) -> Result<(Launch, OracleRecord), TrialError> + 'a {
+    move |world| {
+        let launch = match incoming {
+            Incoming::Real(s) => {
+                let launch = Launch::real(s);
+                world.launch(launch);
+                launch
+            }
+            Incoming::Launcher => world.launch_drawn().map_err(TrialError::Launch)?,
+        };
+        Ok((launch, reachability(setup, world.physics(), &launch.state)))
+    }
+}
+
 /// [`run_trial`] with `observe` called after every control tick (the trial is the same:
 /// the observer only reads); `crate::trace` records a trial this way.
 pub fn run_trial_observed(
@@ -234,18 +345,9 @@ pub fn run_trial_observed(
         setup,
         seed,
         index,
-        &mut |world| {
-            let launch = match incoming {
-                Incoming::Real(s) => {
-                    let launch = Launch::real(s);
-                    world.launch(launch);
-                    launch
-                }
-                Incoming::Launcher => world.launch_drawn().map_err(TrialError::Launch)?,
-            };
-            Ok((launch, reachability(setup, world.physics(), &launch.state)))
-        },
+        &mut start_incoming(setup, incoming),
         observe,
+        &ControllerChoice::F64,
     )
 }
 
@@ -260,12 +362,13 @@ pub(crate) fn run_trial_with(
     index: u64,
     start: &mut StartTrial<'_>,
     observe: &mut dyn FnMut(&Tick<'_>),
+    choice: &ControllerChoice,
 ) -> Result<TrialRecord, TrialError> {
     let wall = Instant::now();
     let tseed = trial_seed(seed, index);
     let mut sim = setup.sim.clone();
     sim.opponent.enabled = false;
-    let mut l = Loop::new(setup, sim, tseed)?;
+    let mut l = Loop::new(setup, sim, tseed, choice)?;
     let (launch, oracle) = start(&mut l.world)?;
     let track_id = l.world.replay().map(|r| r.track_id.clone());
     let dt_s = setup.sim.dt_s();
@@ -274,15 +377,17 @@ pub(crate) fn run_trial_with(
     let mut stroke: Option<StrokeRecord> = None;
     for _ in 0..max_steps {
         l.step(&mut verdicts)?;
-        observe(&l.tick_view());
+        if l.remote.is_none() {
+            observe(&l.tick_view());
+        }
         if stroke.is_none() {
             stroke = verdicts.first().copied();
         }
-        if stroke.is_some() && l.ctrl.phase() == Phase::Waiting {
+        if stroke.is_some() && l.phase() == Phase::Waiting {
             break;
         }
     }
-    l.stats.home_at_end = l.ctrl.phase() == Phase::Waiting;
+    l.stats.home_at_end = l.phase() == Phase::Waiting;
     let verdict = stroke.map(|s| s.verdict);
     let limits = *l.world.limits();
     let landing = stroke.and_then(|s| s.landing);

@@ -11,6 +11,10 @@ use super::TrialRecord;
 pub struct Summary {
     /// The strategy.
     pub strategy: String,
+    /// The controller that ran: `"f64"` (the core's, called directly; what [`summarise`]
+    /// fills in), `"f32"` (the firmware's twin over the wire) or `"qemu"` (the firmware
+    /// image under QEMU): `crate::remote::ControllerChoice::name`.
+    pub controller: String,
     /// The run's seed.
     pub seed: u64,
     /// Trials run.
@@ -154,6 +158,7 @@ pub fn summarise(
     let trial_wall: f64 = records.iter().map(|r| r.wall_time_s).sum();
     Summary {
         strategy: strategy.to_string(),
+        controller: "f64".to_string(),
         seed,
         trials: n,
         errors,
