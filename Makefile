@@ -47,15 +47,16 @@ rust-checks:
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
 	$(CARGO) test --workspace
 
-# The firmware image: pingpong-core linked for thumbv7em-none-eabihf with no global
-# allocator (any allocation in the core fails this link), then run under QEMU (Cortex-M4F)
-# and compared with the same replay on the host.
+# The firmware images: pingpong-core linked for thumbv7em-none-eabihf with no global
+# allocator (any allocation in the core fails this link), then run under QEMU (Cortex-M4F):
+# the replay compared with the same replay on the host, and the serial image playing 10
+# closed-loop trials over its UART against its f32 twin (docs/wire.md).
 firmware: thumb qemu
 	cd crates/firmware && $(CARGO) build --release --target-dir ../../target
 	cd crates/firmware && $(CARGO) clippy --release --target-dir ../../target -- -D warnings
 	$(CARGO) clippy -p pingpong-core --no-default-features -- -D warnings
 	FLASH_BUDGET=$(FIRMWARE_FLASH_BUDGET) scripts/firmware_budget.sh target/$(THUMB)/release/pingpong-firmware
-	$(CARGO) test --release --test firmware_replay -- --include-ignored
+	$(CARGO) test --release --test firmware_replay --test firmware_serial -- --include-ignored
 
 python-build: venv
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet
