@@ -71,7 +71,9 @@ fn main() {
         Message::Frame(Frame {
             t_us: 1000 * k,
             pos: [0.0, 1.2 - 0.004 * k as f32, 0.3],
-            cov: k.is_multiple_of(2).then_some([4e-6, 0.0, 0.0, 4e-6, 0.0, 4e-6]),
+            cov: k
+                .is_multiple_of(2)
+                .then_some([4e-6, 0.0, 0.0, 4e-6, 0.0, 4e-6]),
         })
     };
     let mut session = frame(&hello);
