@@ -55,6 +55,8 @@ __all__ = [
     "save_tracks",
     "prepare_flights",
     "track_crossing_z",
+    "wire_encode",
+    "wire_decode",
     "StepGenerator",
     "Controller",
     "__version__",
@@ -271,3 +273,8 @@ class Controller:
     ) -> Commands: ...
     def plan(self) -> tuple[StrikeTrajectory, int] | None: ...
     def reset(self, now_us: int) -> None: ...
+
+# --- wire protocol (crates/py/src/wire.rs) ---
+
+def wire_encode(message_json: str) -> bytes: ...
+def wire_decode(data: bytes) -> list[str]: ...

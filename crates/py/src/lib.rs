@@ -17,6 +17,7 @@ mod sim;
 mod strike;
 mod trace;
 mod tracks;
+mod wire;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -35,6 +36,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(tracks::save_tracks, m)?)?;
     m.add_function(wrap_pyfunction!(tracks::prepare_flights, m)?)?;
     m.add_function(wrap_pyfunction!(tracks::track_crossing_z, m)?)?;
+    m.add_function(wrap_pyfunction!(wire::wire_encode, m)?)?;
+    m.add_function(wrap_pyfunction!(wire::wire_decode, m)?)?;
     m.add_class::<pulse::PyStepGenerator>()?;
     m.add_class::<control::PyController>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
