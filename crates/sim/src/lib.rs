@@ -34,6 +34,7 @@ pub mod launcher;
 pub mod opponent;
 pub mod paddle;
 pub mod referee;
+pub mod region;
 pub mod remote;
 pub mod replay;
 pub mod rng;

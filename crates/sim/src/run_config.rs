@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use pingpong_core::control::ControllerConfig;
 use pingpong_core::estimate::{EstimateError, EstimatorParams};
-use pingpong_core::strike::{DEFAULT_STRIKE_HEIGHT_M, Strategy};
+use pingpong_core::strike::{DEFAULT_STRIKE_HEIGHT_M, MarginParams, Strategy};
 
 use crate::SimConfig;
 use crate::config::{CameraConfig, ConfigError, Randomisation, StereoConfig, VisionModel};
@@ -353,6 +353,8 @@ pub enum StrategyName {
     /// Su's two-stage fuzzy decision.
     #[default]
     Fuzzy,
+    /// The candidate with the largest robustness margin (ours).
+    Margin,
     /// The first rising crossing of a fixed height after the bounce.
     FixedHeight,
     /// The crossing of a vertical plane Y_M = const after the bounce.
@@ -360,9 +362,10 @@ pub enum StrategyName {
 }
 
 impl StrategyName {
-    /// All names, in the order of the docs.
-    pub const ALL: [StrategyName; 3] = [
+    /// All names, in the order of the docs and the summary tables.
+    pub const ALL: [StrategyName; 4] = [
         StrategyName::Fuzzy,
+        StrategyName::Margin,
         StrategyName::FixedHeight,
         StrategyName::VirtualPlane,
     ];
@@ -371,6 +374,7 @@ impl StrategyName {
     pub const fn as_str(self) -> &'static str {
         match self {
             StrategyName::Fuzzy => "fuzzy",
+            StrategyName::Margin => "margin",
             StrategyName::FixedHeight => "fixed-height",
             StrategyName::VirtualPlane => "virtual-plane",
         }
@@ -404,6 +408,7 @@ impl StrategySection {
     pub fn strategy_named(&self, name: StrategyName) -> Strategy<f64> {
         match name {
             StrategyName::Fuzzy => Strategy::default(),
+            StrategyName::Margin => Strategy::Margin(MarginParams::default()),
             StrategyName::FixedHeight => Strategy::FixedHeight { z_m: self.height_m },
             StrategyName::VirtualPlane => Strategy::VirtualPlane {
                 y_m: self.plane_y_m,
@@ -568,7 +573,7 @@ fn expected_of(key: &str) -> &'static str {
         "sim" | "vision" | "estimator" | "randomise" | "strategy" | "demo" => "a table",
         "sim.seed" => "an integer in [0, 2^64)",
         "demo.limit" => "an integer >= 1",
-        "strategy.name" => "one of fuzzy, fixed-height, virtual-plane",
+        "strategy.name" => "one of fuzzy, margin, fixed-height, virtual-plane",
         "vision.model" => "one of isotropic, stereo",
         "vision.provides_covariance" | "vision.occlusion" | "randomise.enabled" => "a boolean",
         k if k.starts_with("vision.cameras") => "an array of camera tables",

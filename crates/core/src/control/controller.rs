@@ -2,7 +2,7 @@
 
 use super::config::ControllerConfig;
 use super::error::ControlError;
-use super::reach::{PoseReach, plan_refusal};
+use super::reach::{ExecutedReach, plan_refusal};
 use super::refine::refine_strike;
 use crate::ball::BallState;
 use crate::drive::{AxisDrivers, AxisOutput, DriveError};
@@ -413,7 +413,7 @@ impl<T: Real> Controller<T> {
             &robot,
             &self.cfg.target,
             &select,
-            &PoseReach,
+            &ExecutedReach { cfg: &self.cfg },
         );
         let planned = choice.and_then(|c| {
             let s = c.strike;
@@ -464,8 +464,11 @@ impl<T: Real> Controller<T> {
             }
             Err(_) => {
                 // With a strike planned, keep it: the plan was feasible when it was made and
-                // stays within the limits; a selection failing late in the approach (the
-                // strategies' reach bound assumes a start from rest) does not drop it.
+                // stays within the limits. The selection checks its candidates from the
+                // current state (bound and planner), but a noisy prediction still refuses
+                // frames in the approach (no bounce seen yet, a point leaving the box, a
+                // new strike time the moving axes cannot make); dropping the plan then
+                // costs 848 → 342 fuzzy returns of 859 reachable (`docs/control.md`).
                 // Given up already: keep watching (the axes go or stay home).
                 if self.phase == Phase::Approach || self.given_up {
                     return event;
@@ -564,7 +567,7 @@ impl<T: Real> Controller<T> {
 
     /// Where the strike is most likely, from the prediction `now` (at `now_us`): the
     /// predicted crossing of the strategy's strike plane on the post-bounce path — z =
-    /// `z_m` rising (fixed height), the bottom of the optimal region rising (fuzzy), the
+    /// `z_m` rising (fixed height), the bottom of the optimal region rising (fuzzy, margin), the
     /// plane Y_M = `y_m` coming toward the robot (virtual plane); once the robot-half
     /// bounce was seen, the next crossing either way — clamped into the travel box, with
     /// the estimator's largest position σ predicted to that time. Without a crossing (or
@@ -584,7 +587,7 @@ impl<T: Real> Controller<T> {
                     after,
                 }
             }
-            Strategy::Fuzzy(_) => Plane::Height {
+            Strategy::Fuzzy(_) | Strategy::Margin(_) => Plane::Height {
                 z_m: region.pos_min_m.z,
                 direction: Direction::Rising,
                 after,
@@ -680,7 +683,7 @@ impl<T: Real> Controller<T> {
             &robot,
             &self.cfg.target,
             &select,
-            &PoseReach,
+            &ExecutedReach { cfg: &self.cfg },
         )?)
     }
 

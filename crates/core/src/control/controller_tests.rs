@@ -375,8 +375,12 @@ fn continuous(cfg: &ControllerConfig<f64>, cmds: &[Commands<f64>]) {
 }
 
 /// A ball that goes wide and fast: from home, no strike is reachable in time at first.
+/// Since the selection checks its points from the moving axes' state (not from rest) and
+/// on the executed pose, the former ball (1, −6, 0.8) m/s was reachable at once; this one
+/// (faster, steeper, with spin about +X) is refused first in the whole family
+/// v_y −6.3 … −6.5 m/s around it.
 fn wide_fast() -> Vec<BallState<f64>> {
-    truth([0.0, 1.2, 0.40], [1.0, -6.0, 0.8], [-20.0, 0.0, 0.0])
+    truth([0.0, 1.2, 0.40], [1.0, -6.4, 1.2], [40.0, 0.0, 0.0])
 }
 
 #[test]

@@ -11,20 +11,49 @@ use super::request::{LandingTarget, OutgoingMethod, ReachCheck, Robot, SelectPar
 use super::tables::{Strike, StrikeSource};
 
 use crate::ball::BallModel;
-use crate::math::{Real, Vec3, lit};
+use crate::math::{Mat3, Real, Vec3, lit};
 use crate::robot::{Axis, GantryLimits};
 
-/// The least time to move an axis by `d` from rest with `|v| ≤ v_max`, `|a| ≤ a_max`,
-/// arriving with any velocity: `sqrt(2|d|/a)` while `|d| ≤ v²/(2a)`, else
-/// `|d|/v + v/(2a)`. A necessary condition (a lower bound on any real move from rest).
-pub fn min_time_from_rest<T: Real>(d: T, v_max: T, a_max: T) -> T {
-    let d = d.abs();
+/// The least time to move an axis by `d` starting with velocity `v0`, with `|v| ≤ v_max`,
+/// `|a| ≤ a_max`, arriving with any velocity: full acceleration toward the target (from
+/// `u`, the start velocity along the move, clamped to ±`v_max`) until `v_max`, then
+/// cruising. With `x_acc = (v_max² − u²)/(2 a_max)` the distance of the acceleration phase:
+///
+/// ```text
+/// t = (−u + sqrt(u² + 2 a_max |d|)) / a_max          |d| ≤ x_acc
+/// t = (v_max − u)/a_max + (|d| − x_acc)/v_max         otherwise
+/// ```
+///
+/// The set of positions reachable at time t is the interval between the full-deceleration
+/// and the full-acceleration paths, so the first time the full-acceleration path reaches
+/// `d` is the least time. A necessary condition (a lower bound on any move from this state:
+/// the jerk limit and the start acceleration only add time). From rest (`v0 = 0`) it is
+/// `sqrt(2|d|/a)` while `|d| ≤ v²/(2a)`, else `|d|/v + v/(2a)`.
+pub fn min_time_from_state<T: Real>(d: T, v0: T, v_max: T, a_max: T) -> T {
     let two = lit::<T>(2.0);
-    let d_acc = v_max * v_max / (two * a_max);
-    if d <= d_acc {
-        (two * d / a_max).sqrt()
+    // Along the move: the target at +|d|.
+    let u = if d < T::zero() { -v0 } else { v0 };
+    let d = d.abs();
+    if d == T::zero() {
+        return T::zero();
+    }
+    let u = u.max(-v_max).min(v_max);
+    let x_acc = (v_max * v_max - u * u) / (two * a_max);
+    if d <= x_acc {
+        let root = (u * u + two * a_max * d).sqrt();
+        if u >= T::zero() {
+            // The same root without the cancellation of −u + sqrt(…).
+            let den = u + root;
+            if den > T::zero() {
+                two * d / den
+            } else {
+                T::zero()
+            }
+        } else {
+            (root - u) / a_max
+        }
     } else {
-        d / v_max + v_max / (two * a_max)
+        (v_max - u) / a_max + (d - x_acc) / v_max
     }
 }
 
@@ -81,6 +110,17 @@ impl Deepest {
     }
 }
 
+/// The outgoing solver's answer at a point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Shot<T: Real> {
+    pub(crate) velocity: Vec3<T>,
+    pub(crate) flight_time_s: T,
+    pub(crate) method: OutgoingMethod,
+    /// The exact solver's landing velocity and ∂(x_L, y_L, |v_xy,L|)/∂v0 (`None` from the
+    /// paper's method).
+    pub(crate) landing_jacobian: Option<(Vec3<T>, Mat3<T>)>,
+}
+
 /// The shared inputs of the checks.
 pub(crate) struct Ctx<'a, T: Real> {
     pub(crate) t_now: T,
@@ -135,28 +175,34 @@ impl<T: Real> Ctx<'_, T> {
         Ok((left, t))
     }
 
+    /// The largest per-axis [`min_time_from_state`] from the robot's current state.
     pub(crate) fn bound(&self, targets: &[(Axis, T)]) -> T {
         targets.iter().fold(T::zero(), |acc, (axis, to)| {
             let lim = self.robot.limits.axis(*axis);
-            let d = *to - self.robot.pos(*axis);
-            acc.max(min_time_from_rest(d, lim.vel_max, lim.acc_max))
+            let now = axis.of(&self.robot.current);
+            let d = *to - now.pos;
+            acc.max(min_time_from_state(d, now.vel, lim.vel_max, lim.acc_max))
         })
     }
 
-    /// The desired outgoing velocity at `c`: (velocity, flight time, method used).
+    /// The desired outgoing velocity at `c`.
     pub(crate) fn outgoing(
         &self,
         c: &Candidate<T>,
         guess: Option<Vec3<T>>,
-    ) -> Result<(Vec3<T>, T, OutgoingMethod), StrikeError> {
+    ) -> Result<Shot<T>, StrikeError> {
         let req = ShotRequest::new(
             c.state.pos,
             self.target.point_xy_m,
             self.target.speed_xy_mps,
         );
         let paper = || {
-            outgoing_velocity_paper(&req, &self.physics, self.params.paper)
-                .map(|s| (s.velocity, s.flight_time_s, OutgoingMethod::Paper))
+            outgoing_velocity_paper(&req, &self.physics, self.params.paper).map(|s| Shot {
+                velocity: s.velocity,
+                flight_time_s: s.flight_time_s,
+                method: OutgoingMethod::Paper,
+                landing_jacobian: None,
+            })
         };
         match self.params.outgoing {
             OutgoingMethod::Paper => paper(),
@@ -166,7 +212,12 @@ impl<T: Real> Ctx<'_, T> {
                     None => self.params.exact,
                 };
                 match outgoing_velocity_exact(&req, &self.physics, opts) {
-                    Ok(s) => Ok((s.velocity, s.landing.flight_time_s, OutgoingMethod::Exact)),
+                    Ok(s) => Ok(Shot {
+                        velocity: s.velocity,
+                        flight_time_s: s.landing.flight_time_s,
+                        method: OutgoingMethod::Exact,
+                        landing_jacobian: Some((s.landing.velocity, s.landing_jacobian)),
+                    }),
                     Err(StrikeError::NotConverged(_)) if self.params.fallback_to_paper => paper(),
                     Err(e) => Err(e),
                 }
@@ -183,6 +234,16 @@ impl<T: Real> Ctx<'_, T> {
         source: StrikeSource,
         guess: Option<Vec3<T>>,
     ) -> Result<Strike<T>, Refusal> {
+        self.check_full_shot(c, source, guess).map(|(s, _)| s)
+    }
+
+    /// [`Ctx::check_full`] with the outgoing solver's answer.
+    pub(crate) fn check_full_shot(
+        &self,
+        c: &Candidate<T>,
+        source: StrikeSource,
+        guess: Option<Vec3<T>>,
+    ) -> Result<(Strike<T>, Shot<T>), Refusal> {
         let (left, t_xyz) = self.check_position(c)?;
         self.check_paddle(c, source, guess, left, t_xyz)
             .map_err(Refusal::at(2))
@@ -195,8 +256,9 @@ impl<T: Real> Ctx<'_, T> {
         guess: Option<Vec3<T>>,
         left: T,
         t_xyz: T,
-    ) -> Result<Strike<T>, StrikeError> {
-        let (v_out, flight, method) = self.outgoing(c, guess)?;
+    ) -> Result<(Strike<T>, Shot<T>), StrikeError> {
+        let shot = self.outgoing(c, guess)?;
+        let v_out = shot.velocity;
         let paddle = racket_for(&c.state.vel, &v_out, &self.params.racket)?;
         check_paddle_limits(&paddle, &self.robot.limits)?;
         let t_sp = self.bound(&[(Axis::S, paddle.yaw_rad), (Axis::P, paddle.pitch_rad)]);
@@ -206,19 +268,20 @@ impl<T: Real> Ctx<'_, T> {
                 "the paddle cannot reach the strike posture in time",
             ));
         }
-        Ok(Strike {
+        let strike = Strike {
             source,
             t_s: c.t_s,
             time_left_s: left,
             along_m: c.along_m,
             ball: c.state,
             outgoing_velocity: v_out,
-            flight_time_s: flight,
-            outgoing_method: method,
+            flight_time_s: shot.flight_time_s,
+            outgoing_method: shot.method,
             paddle,
             min_time_s: min_time,
             region: self.score(c),
-        })
+        };
+        Ok((strike, shot))
     }
 
     /// The reach check on the whole request (when enabled): [`Reach::reach`].

@@ -18,6 +18,7 @@ pub mod candidates;
 pub mod error;
 pub mod feasibility;
 pub mod fuzzy;
+pub mod margin;
 pub mod outgoing;
 pub mod racket;
 pub mod region;
@@ -33,8 +34,9 @@ pub use candidates::{
 // name them.
 pub use crate::predict::{BounceFound, BounceSearch, PathEnd, RobotBounce};
 pub use error::StrikeError;
-pub use feasibility::{BoundOnly, Reach, check_paddle_limits, min_time_from_rest};
+pub use feasibility::{BoundOnly, Reach, check_paddle_limits, min_time_from_state};
 pub use fuzzy::{fuzzy_decide, fuzzy_decide_fixed};
+pub use margin::{MarginParams, MarginScore};
 pub use outgoing::{
     ExactOptions, ExactShot, FlightOptions, Landing, NetSpec, PaperOptions, PaperShot, ShotPhysics,
     ShotRequest, SolveStatus, fly_to_landing, outgoing_velocity_exact, outgoing_velocity_paper,

@@ -10,7 +10,7 @@ use crate::ball::Table;
 use crate::math::{Real, Vec2, lit};
 use crate::motion::AxisState;
 use crate::plan::DEFAULT_HOME;
-use crate::robot::{AXES, Axis, GantryLimits};
+use crate::robot::{AXES, GantryLimits};
 
 /// Where the return must land: a point on the opponent's half (frame T, y > 0) and the
 /// horizontal speed there (Su's p_L and V_xyd, eqs 14-16).
@@ -58,7 +58,7 @@ impl<T: Real> LandingTarget<T> {
 pub struct Robot<T: Real> {
     /// Travel, speed and acceleration of each axis.
     pub limits: GantryLimits<T>,
-    /// State of each axis now. The reach bound uses the positions (from rest); the
+    /// State of each axis now. The reach bound uses the positions and velocities; the
     /// strike planner uses the whole state.
     pub current: [AxisState<T>; AXES],
     /// Where the axes return to after the strike.
@@ -107,17 +107,6 @@ impl<T: Real> Robot<T> {
         }
         Ok(())
     }
-
-    pub(crate) fn pos(&self, axis: Axis) -> T {
-        let [x, y, z, s, p] = &self.current;
-        match axis {
-            Axis::X => x.pos,
-            Axis::Y => y.pos,
-            Axis::Z => z.pos,
-            Axis::S => s.pos,
-            Axis::P => p.pos,
-        }
-    }
 }
 
 /// How the desired outgoing velocity is computed.
@@ -133,7 +122,7 @@ pub enum OutgoingMethod {
 /// How "can the robot get there in time" is answered.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum ReachCheck {
-    /// Travel box, joint limits and the per-axis bound [`min_time_from_rest`] only.
+    /// Travel box, joint limits and the per-axis bound [`min_time_from_state`](super::min_time_from_state) only.
     Bound,
     /// The bound on every point, then [`check_strike`](crate::plan::check_strike) on the point chosen (default).
     #[default]
@@ -146,8 +135,9 @@ pub enum ReachCheck {
 pub struct SelectParams<T: Real> {
     /// The candidates U1 and the path search.
     pub candidates: CandidateOptions<T>,
-    /// The robot's optimal region (Su, section 4.1; default: the paper's, mapped into M).
-    /// Stage 1 of the fuzzy decision uses it, and every strategy's point is scored by it.
+    /// The robot's optimal region (Su, section 4.1; default: [`OptimalRegion::derived`] for
+    /// this gantry, [`OptimalRegion::su_paper`] the paper's mapped into M). Stage 1 of the
+    /// fuzzy decision uses it, and every strategy's point is scored by it.
     pub region: OptimalRegion<T>,
     /// The racket model (its restitution is k_η of eqs 17-19) and the paddle limits.
     pub racket: RacketParams<T>,
@@ -172,7 +162,7 @@ impl<T: Real> Default for SelectParams<T> {
     fn default() -> Self {
         Self {
             candidates: CandidateOptions::default(),
-            region: OptimalRegion::su_paper(),
+            region: OptimalRegion::derived(),
             racket: RacketParams::mpi(),
             outgoing: OutgoingMethod::Exact,
             fallback_to_paper: true,

@@ -10,8 +10,8 @@
 //! even when no point is feasible.
 //!
 //! Every strategy answers "can the robot get there in time within its limits": the point must
-//! lie in the travel box (frame M), the per-axis minimum time from the current pose
-//! ([`min_time_from_rest`]) must fit in the time left, the paddle state must be within the
+//! lie in the travel box (frame M), the per-axis minimum time from the current state
+//! ([`min_time_from_state`](super::min_time_from_state)) must fit in the time left, the paddle state must be within the
 //! joint limits, and (by default) the product strike planner's check
 //! [`check_strike`](crate::plan::check_strike) must accept the whole request. A refused point carries [`StrikeError::Infeasible`] with the reason; the
 //! fuzzy strategy then moves on to the next point, the plane strategies report it.
@@ -19,6 +19,7 @@
 use super::candidates::scan_path;
 use super::error::{StrikeError, check_finite, check_finite3};
 use super::feasibility::{Ctx, Reach};
+use super::margin::{MarginParams, margin_select};
 use super::outgoing::ShotPhysics;
 use super::region::RegionPenalty;
 use super::request::{LandingTarget, Robot, SelectParams};
@@ -42,15 +43,26 @@ pub enum StrategyKind {
     VirtualPlane,
     /// [`Strategy::Fuzzy`].
     Fuzzy,
+    /// [`Strategy::Margin`].
+    Margin,
 }
 
 impl StrategyKind {
-    /// A short name (`"fixed-height"`, `"virtual-plane"`, `"fuzzy"`).
+    /// Every strategy, in the order of the summary tables.
+    pub const ALL: [StrategyKind; 4] = [
+        StrategyKind::Fuzzy,
+        StrategyKind::Margin,
+        StrategyKind::FixedHeight,
+        StrategyKind::VirtualPlane,
+    ];
+
+    /// A short name (`"fixed-height"`, `"virtual-plane"`, `"fuzzy"`, `"margin"`).
     pub const fn name(self) -> &'static str {
         match self {
             StrategyKind::FixedHeight => "fixed-height",
             StrategyKind::VirtualPlane => "virtual-plane",
             StrategyKind::Fuzzy => "fuzzy",
+            StrategyKind::Margin => "margin",
         }
     }
 }
@@ -72,6 +84,8 @@ pub enum Strategy<T: Real> {
     },
     /// Su's two-stage fuzzy decision.
     Fuzzy(FuzzyParams<T>),
+    /// The candidate with the largest robustness margin (ours, [`super::margin`]).
+    Margin(MarginParams<T>),
 }
 
 impl<T: Real> Default for Strategy<T> {
@@ -95,6 +109,7 @@ impl<T: Real> Strategy<T> {
             Strategy::FixedHeight { .. } => StrategyKind::FixedHeight,
             Strategy::VirtualPlane { .. } => StrategyKind::VirtualPlane,
             Strategy::Fuzzy(_) => StrategyKind::Fuzzy,
+            Strategy::Margin(_) => StrategyKind::Margin,
         }
     }
 
@@ -113,6 +128,7 @@ impl<T: Real> Strategy<T> {
                 check_finite(*y_m, "virtual plane y_m is NaN or infinite")
             }
             Strategy::Fuzzy(p) => p.validate(),
+            Strategy::Margin(p) => p.validate(),
         }
     }
 }
@@ -200,7 +216,7 @@ pub fn evaluate_strike<T: Real>(
             direction: Direction::Falling,
             after: Some(BounceSelector::OwnHalf),
         }),
-        Strategy::Fuzzy(_) => None,
+        Strategy::Fuzzy(_) | Strategy::Margin(_) => None,
     };
     let (cands, crossing) = scan_path(state, t_now, model, &params.candidates, crossing)?;
     let penalty = match strategy {
@@ -229,6 +245,7 @@ pub fn evaluate_strike<T: Real>(
             candidate: *c,
             region: ctx.score(c),
             distance: None,
+            margin: None,
             status: ctx.check_position(c).map(|_| ()).map_err(|r| r.err),
         };
         // Capacities are equal: the push cannot fail.
@@ -236,6 +253,7 @@ pub fn evaluate_strike<T: Real>(
     }
     let strike = match (strategy, crossing) {
         (Strategy::Fuzzy(f), _) => fuzzy_select(&ctx, f, &cands.list, &cands.bounce, &mut tables),
+        (Strategy::Margin(m), _) => margin_select(&ctx, m, &cands.list, &mut tables),
         (_, Some(found)) => found.and_then(|c| {
             let s = ctx
                 .check_full(&c, StrikeSource::Crossing, None)

@@ -1,6 +1,6 @@
 //! Tests of the strike strategies (`strategy.rs` and its siblings).
 use super::super::candidates::post_bounce_candidates;
-use super::super::feasibility::min_time_from_rest;
+use super::super::feasibility::min_time_from_state;
 use super::super::outgoing::FlightOptions;
 use super::super::racket::RacketParams;
 use super::super::region::{
@@ -186,14 +186,44 @@ fn stage2_weights_from_joint_ranges() {
 
 #[test]
 fn min_time_bound_closed_forms() {
-    // Acceleration-limited: sqrt(2d/a); cruising: d/v + v/(2a).
-    assert!((min_time_from_rest(0.1f64, 4.0, 20.0) - (0.2f64 / 20.0).sqrt()).abs() < 1e-15);
-    assert!((min_time_from_rest(-1.0f64, 4.0, 20.0) - (0.25 + 0.1)).abs() < 1e-15);
-    assert_eq!(min_time_from_rest(0.0f64, 4.0, 20.0), 0.0);
+    let from_rest = |d: f64| min_time_from_state(d, 0.0, 4.0, 20.0);
+    // From rest: acceleration-limited sqrt(2d/a); cruising d/v + v/(2a).
+    assert!((from_rest(0.1) - (0.2f64 / 20.0).sqrt()).abs() < 1e-15);
+    assert!((from_rest(-1.0) - (0.25 + 0.1)).abs() < 1e-15);
+    assert_eq!(from_rest(0.0), 0.0);
     // Continuous at the switch d = v²/(2a) = 0.4.
-    let a = min_time_from_rest(0.4 - 1e-12, 4.0f64, 20.0);
-    let b = min_time_from_rest(0.4 + 1e-12, 4.0f64, 20.0);
+    assert!((from_rest(0.4 - 1e-12) - from_rest(0.4 + 1e-12)).abs() < 1e-9);
+    // Moving toward the target at 2 m/s: 2t + 10t² = 0.1 → t = (−2 + sqrt(4 + 4))/20.
+    let t = min_time_from_state(0.1f64, 2.0, 4.0, 20.0);
+    assert!((t - (8f64.sqrt() - 2.0) / 20.0).abs() < 1e-15, "{t}");
+    assert!(t < from_rest(0.1));
+    // Moving away at 2 m/s: slower than from rest; the same move mirrored gives the same.
+    let away = min_time_from_state(0.1f64, -2.0, 4.0, 20.0);
+    assert!((away - (2.0 + 8f64.sqrt()) / 20.0).abs() < 1e-15, "{away}");
+    assert_eq!(min_time_from_state(-0.1f64, 2.0, 4.0, 20.0), away);
+    // At the target already: no time, whatever the velocity.
+    assert_eq!(min_time_from_state(0.0f64, -3.0, 4.0, 20.0), 0.0);
+    // Already at v_max toward a far target: cruising only.
+    assert!((min_time_from_state(1.0f64, 4.0, 4.0, 20.0) - 0.25).abs() < 1e-15);
+    // Continuous at the switch x_acc = (v² − u²)/(2a) = 0.3 for u = 2.
+    let a = min_time_from_state(0.3 - 1e-12, 2.0f64, 4.0, 20.0);
+    let b = min_time_from_state(0.3 + 1e-12, 2.0f64, 4.0, 20.0);
     assert!((a - b).abs() < 1e-9);
+    // A lower bound: no bang-bang move from the state gets there earlier (sampled).
+    let mut rng = crate::testing::Rng::new(7);
+    for _ in 0..200 {
+        let d = rng.range(-1.5, 1.5);
+        let v0 = rng.range(-4.0, 4.0);
+        let t = min_time_from_state(d, v0, 4.0, 20.0);
+        // Full acceleration toward the target, capped at v_max, in 10 µs steps.
+        let (mut x, mut v, mut tt) = (0.0f64, v0 * d.signum(), 0.0);
+        while x < d.abs() && tt < 2.0 {
+            v = (v + 20.0 * 1e-5).min(4.0);
+            x += v * 1e-5;
+            tt += 1e-5;
+        }
+        assert!((tt - t).abs() < 1e-4, "d {d} v0 {v0}: {t} against {tt}");
+    }
 }
 
 fn fixed_height_is_the_first_rising_crossing<T: Real>(tol_m: f64, tol_s: f64) {
@@ -801,4 +831,91 @@ fn no_nan_on_random_inputs_f64() {
 #[test]
 fn no_nan_on_random_inputs_f32() {
     no_nan_on_random_inputs::<f32>(300);
+}
+
+/// The margin strategy on the default gantry: it returns the fully checked candidate with
+/// the largest margin M = min(s_t/τ_t, q/τ_q, ε_L/ΔL), and each term is what it says.
+#[test]
+fn margin_picks_the_largest_margin() {
+    let model = BallModel::<f64>::default();
+    let robot = Robot::at_home(GantryLimits::default());
+    let params = SelectParams::<f64>::default();
+    let p = super::super::margin::MarginParams::<f64>::default();
+    let e = evaluate(&Strategy::Margin(p), &rally(), &model, &robot, &params);
+    assert_eq!(e.kind, StrategyKind::Margin);
+    let s = e.strike.expect("a strike");
+    let StrikeSource::Stage1(j) = s.source else {
+        panic!("a stage-1 candidate: {:?}", s.source);
+    };
+    let rows = e.tables.stage1.as_slice();
+    let chosen = rows[j].margin.expect("scored");
+    let scored = rows.iter().filter(|r| r.margin.is_some()).count();
+    assert!(scored >= 3, "{scored} scored");
+    // The largest of the candidates that passed (the planner accepted the first asked).
+    for (k, r) in rows.iter().enumerate() {
+        if let (Some(m), Ok(())) = (r.margin, r.status) {
+            assert!(m.margin <= chosen.margin, "row {k}: {m:?} > {chosen:?}");
+        }
+    }
+    // The terms.
+    assert!((chosen.time_slack_s - (s.time_left_s - s.min_time_s)).abs() < 1e-12);
+    let expect = (chosen.time_slack_s / p.time_scale_s)
+        .min(chosen.travel_clearance / p.travel_scale)
+        .min(p.landing_tol_m / chosen.landing_shift_m);
+    assert_eq!(chosen.margin, expect);
+    assert!(chosen.travel_clearance > 0.0 && chosen.travel_clearance < 0.5);
+    assert!(chosen.landing_shift_m > 0.0 && chosen.landing_shift_m.is_finite());
+    // Fuzzy and plane strategies leave the margin column empty.
+    let f = evaluate(&Strategy::default(), &rally(), &model, &robot, &params);
+    assert!(
+        f.tables
+            .stage1
+            .as_slice()
+            .iter()
+            .all(|r| r.margin.is_none())
+    );
+}
+
+/// ΔL's timing part against a finite difference: a contact δt later meets the ball further
+/// along its path (p + I δt, I + a δt) with the same paddle; the return is re-flown from
+/// there. With δ_v → 0 and δ_s = 1 m, ΔL = |s_T| / Nᵀ(V − I).
+#[test]
+fn margin_landing_shift_matches_a_finite_difference() {
+    use super::super::outgoing::{ShotPhysics, fly_to_landing};
+    use super::super::racket::racket_hit;
+    let model = BallModel::<f64>::default();
+    let robot = Robot::at_home(GantryLimits::default());
+    let params = SelectParams::<f64>::default();
+    let p = super::super::margin::MarginParams {
+        strike_error_m: 1.0,
+        velocity_error_mps: 1e-12,
+        ..Default::default()
+    };
+    let e = evaluate(&Strategy::Margin(p), &rally(), &model, &robot, &params);
+    let s = e.strike.expect("a strike");
+    let StrikeSource::Stage1(j) = s.source else {
+        panic!("stage 1");
+    };
+    let m = e.tables.stage1.as_slice()[j].margin.expect("scored");
+    let phys = ShotPhysics::from_ball(&model.ball);
+    let flight = params.exact.flight;
+    let normal = nalgebra::Unit::new_normalize(s.paddle.normal);
+    let land = |dt: f64| {
+        let i = s.ball.vel;
+        let a = phys.accel(&i, &s.ball.spin);
+        let pos = s.ball.pos + i * dt + a * (0.5 * dt * dt);
+        let vin = i + a * dt;
+        let out = racket_hit(&vin, &normal, &s.paddle.velocity, &params.racket);
+        fly_to_landing(&pos, &out, &phys, &flight.with_dt(0.001)).expect("lands")
+    };
+    let h = 1e-4;
+    let (a, b) = (land(-h), land(h));
+    let s_t = ((b.point - a.point) / (2.0 * h)).xy().norm();
+    let closing = s.paddle.normal.dot(&(s.paddle.velocity - s.ball.vel));
+    let fd = s_t / closing;
+    assert!(
+        (m.landing_shift_m - fd).abs() < 0.02 * fd,
+        "ΔL {} against the finite difference {fd}",
+        m.landing_shift_m
+    );
 }

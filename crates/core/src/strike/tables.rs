@@ -3,6 +3,7 @@
 
 use super::candidates::{Candidate, MAX_CANDIDATES};
 use super::error::StrikeError;
+use super::margin::MarginScore;
 use super::racket::PaddleState;
 use super::region::RegionScore;
 use super::request::OutgoingMethod;
@@ -23,6 +24,8 @@ pub struct CandidateRow<T: Real> {
     pub region: RegionScore<T>,
     /// d_j of eq 6 among the feasible candidates (fuzzy only).
     pub distance: Option<T>,
+    /// The robustness margin, when the point was fully checked (margin strategy only).
+    pub margin: Option<MarginScore<T>>,
     /// `Ok` when the point passed the checks it was put through (stage 1: travel box and
     /// time; after a full check: everything), else why not.
     pub status: Result<(), StrikeError>,
@@ -34,6 +37,7 @@ impl<T: Real> Default for CandidateRow<T> {
             candidate: Candidate::default(),
             region: RegionScore::default(),
             distance: None,
+            margin: None,
             status: Ok(()),
         }
     }

@@ -2,7 +2,7 @@
 //! (`docs/simulator.md`, "Trials").
 //!
 //! ```text
-//! pingpong-sim trials --states FILE [--limit N] [--strategy fuzzy|fixed-height|virtual-plane[,…]]
+//! pingpong-sim trials --states FILE [--limit N] [--strategy fuzzy|margin|fixed-height|virtual-plane|all[,…]]
 //!                     [--seed S] [--vision isotropic|stereo] [--noise-mm σ] [--pixel-noise PX]
 //!                     [--latency-ms L] [--jitter-ms J] [--drop P] [--outliers P] [--threads N]
 //!                     --json OUT
@@ -10,6 +10,7 @@
 //! pingpong-sim trials --tracks FILE [--fit-table] [--limit N] … --json OUT
 //! pingpong-sim trials --states FILE … --controller f64|f32|qemu [--firmware ELF] --json OUT
 //! pingpong-sim rally --seed S --max-strokes N [--strategy …] [--json OUT]
+//! pingpong-sim derive-region --states FILE [--first N]
 //! pingpong-sim --config FILE.toml trials|rally …
 //! ```
 //!
@@ -67,24 +68,46 @@ enum Command {
     Trials(TrialsArgs),
     /// A rally: robot against the world's opponent, from a launched ball.
     Rally(RallyArgs),
+    /// Derives stage 1's optimal region from the training rally states (`docs/strike.md`,
+    /// "The derived region") and prints it.
+    DeriveRegion(DeriveArgs),
+}
+
+#[derive(Args, Debug)]
+struct DeriveArgs {
+    /// Real ball states (DeepMind's JSON format).
+    #[arg(long, value_name = "FILE")]
+    states: PathBuf,
+    /// Use the first N states (the training split; default 500, the first half of
+    /// rallies-1000.json).
+    #[arg(long, value_name = "N", default_value_t = pingpong_sim::region::TRAINING_STATES as u64,
+          value_parser = clap::value_parser!(u64).range(4..))]
+    first: u64,
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 enum StrategyArg {
     /// Su's two-stage fuzzy decision.
     Fuzzy,
+    /// The candidate with the largest robustness margin (ours).
+    Margin,
     /// The first rising crossing of a fixed height after the bounce.
     FixedHeight,
     /// The crossing of a vertical plane Y_M = const after the bounce.
     VirtualPlane,
+    /// Every strategy above (trials only).
+    All,
 }
 
-impl From<StrategyName> for StrategyArg {
-    fn from(n: StrategyName) -> Self {
-        match n {
-            StrategyName::Fuzzy => StrategyArg::Fuzzy,
-            StrategyName::FixedHeight => StrategyArg::FixedHeight,
-            StrategyName::VirtualPlane => StrategyArg::VirtualPlane,
+impl StrategyArg {
+    /// The strategies this argument names.
+    fn names(self) -> &'static [StrategyName] {
+        match self {
+            StrategyArg::Fuzzy => &[StrategyName::Fuzzy],
+            StrategyArg::Margin => &[StrategyName::Margin],
+            StrategyArg::FixedHeight => &[StrategyName::FixedHeight],
+            StrategyArg::VirtualPlane => &[StrategyName::VirtualPlane],
+            StrategyArg::All => &StrategyName::ALL,
         }
     }
 }
@@ -149,8 +172,8 @@ struct TrialsArgs {
     /// Run at most N trials (the first N states).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
     limit: Option<u64>,
-    /// Strike strategy; several (comma-separated or repeated) run the same trials each
-    /// (default: [strategy] name, fuzzy).
+    /// Strike strategy; several (comma-separated or repeated) run the same trials each,
+    /// `all` every strategy (default: [strategy] name, fuzzy).
     #[arg(long, value_enum, value_delimiter = ',')]
     strategy: Vec<StrategyArg>,
     /// Seed of the run (each trial's world is seeded from it and the trial's index)
@@ -287,6 +310,7 @@ enum CliError {
     Trial(TrialError),
     Threads(String),
     AllFailed(String),
+    Usage(&'static str),
 }
 
 impl std::fmt::Display for CliError {
@@ -299,6 +323,7 @@ impl std::fmt::Display for CliError {
             CliError::File(e) => write!(f, "{e}"),
             CliError::Trial(e) => write!(f, "{e}"),
             CliError::Threads(e) => write!(f, "thread pool: {e}"),
+            CliError::Usage(e) => write!(f, "{e}"),
             CliError::AllFailed(e) => write!(f, "every trial failed; the first: {e}"),
         }
     }
@@ -367,12 +392,7 @@ fn overridden(cfg: &RunConfig, w: &WorldArgs) -> RunConfig {
     c
 }
 
-fn strategy(s: StrategyArg, cfg: &RunConfig) -> Strategy<f64> {
-    let name = match s {
-        StrategyArg::Fuzzy => StrategyName::Fuzzy,
-        StrategyArg::FixedHeight => StrategyName::FixedHeight,
-        StrategyArg::VirtualPlane => StrategyName::VirtualPlane,
-    };
+fn strategy(name: StrategyName, cfg: &RunConfig) -> Strategy<f64> {
     cfg.strategy.strategy_named(name)
 }
 
@@ -467,11 +487,15 @@ fn trials(a: &TrialsArgs, file: &RunConfig, config: Option<&Path>) -> Result<(),
             "--tracks runs the f64 controller only (--controller f64)",
         )));
     }
-    let mut strategies = a.strategy.clone();
-    if strategies.is_empty() {
-        strategies.push(cfg.strategy.name.into());
+    let mut strategies: Vec<StrategyName> = Vec::new();
+    for n in a.strategy.iter().flat_map(|s| s.names()) {
+        if !strategies.contains(n) {
+            strategies.push(*n);
+        }
     }
-    strategies.dedup();
+    if strategies.is_empty() {
+        strategies.push(cfg.strategy.name);
+    }
     let per_strategy = replays.as_ref().map_or(incoming.len(), Vec::len);
     let total = (per_strategy * strategies.len()) as u64;
     let bar = ProgressBar::new(total);
@@ -584,7 +608,11 @@ fn rally(a: &RallyArgs, file: &RunConfig, config: Option<&Path>) -> Result<(), C
         Some(p) => Some(AtomicFile::create(p)?),
         None => None,
     };
-    let name = a.strategy.unwrap_or(cfg.strategy.name.into());
+    let name = match a.strategy.map(StrategyArg::names) {
+        None => cfg.strategy.name,
+        Some([one]) => *one,
+        Some(_) => return Err(CliError::Usage("rally: --strategy all runs trials only")),
+    };
     let setup = TrialSetup::new(cfg.sim_config(), cfg.controller_config())?
         .with_strategy(strategy(name, &cfg));
     let r = run_rally(&setup, a.seed.unwrap_or(cfg.sim.seed), a.max_strokes)?;
@@ -621,6 +649,37 @@ fn rally(a: &RallyArgs, file: &RunConfig, config: Option<&Path>) -> Result<(), C
     Ok(())
 }
 
+fn derive(a: &DeriveArgs, cfg: &RunConfig) -> Result<(), CliError> {
+    let states = load_states(&a.states).map_err(|e| CliError::States(a.states.clone(), e))?;
+    let n = usize::try_from(a.first)
+        .unwrap_or(usize::MAX)
+        .min(states.len());
+    let train = states.get(..n).unwrap_or(&states);
+    let d = pingpong_sim::region::derive_region(train, &cfg.controller_config())
+        .map_err(|e| CliError::AllFailed(e.to_string()))?;
+    let r = &d.region;
+    let f = |v: &pingpong_core::math::Vec3<f64>, p: usize| {
+        format!("({:.p$}, {:.p$}, {:.p$})", v.x, v.y, v.z)
+    };
+    println!(
+        "derived from {} of {} training states ({} with a strike):",
+        n,
+        states.len(),
+        d.strikes
+    );
+    println!(
+        "position min {} max {} m (frame M)",
+        f(&r.pos_min_m, 3),
+        f(&r.pos_max_m, 3)
+    );
+    println!(
+        "velocity min {} max {} m/s",
+        f(&r.vel_min_mps, 2),
+        f(&r.vel_max_mps, 2)
+    );
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     // Ctrl-C: no output is left half-written (they are temporary files until the end), and the
@@ -633,11 +692,12 @@ fn main() -> ExitCode {
     let r = load_config(cli.config.as_deref()).and_then(|cfg| match &cli.command {
         Command::Trials(a) => trials(a, &cfg, cli.config.as_deref()),
         Command::Rally(a) => rally(a, &cfg, cli.config.as_deref()),
+        Command::DeriveRegion(a) => derive(a, &cfg),
     });
     match r {
         Ok(()) => ExitCode::SUCCESS,
         // A bad configuration file is a usage error, like a bad option (clap's status 2).
-        Err(e @ CliError::Config(..)) => {
+        Err(e @ (CliError::Config(..) | CliError::Usage(_))) => {
             eprintln!("error: {e}");
             ExitCode::from(2)
         }

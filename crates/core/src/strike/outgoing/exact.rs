@@ -276,6 +276,19 @@ pub fn fly_to_landing<T: Real>(
     fly::<T, false>(hit_point, v0, physics, opts).map(|(landing, _)| landing)
 }
 
+/// The landing of `v0` from `hit_point` and its sensitivities ∂(x_L, y_L, |v_xy,L|)/∂v0 (as
+/// [`ExactShot::landing_jacobian`]), for a velocity that did not come from the exact solver.
+pub(crate) fn landing_with_jacobian<T: Real>(
+    hit_point: &Vec3<T>,
+    v0: &Vec3<T>,
+    physics: &ShotPhysics<T>,
+    opts: &FlightOptions<T>,
+) -> Result<(Landing<T>, Matrix3<T>), StrikeError> {
+    let (landing, end) = fly::<T, true>(hit_point, v0, physics, opts)?;
+    let jac = landing_jacobian(&landing, &end, physics);
+    Ok((landing, jac))
+}
+
 /// Options of [`outgoing_velocity_exact`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ExactOptions<T: Real> {
@@ -393,6 +406,10 @@ pub struct ExactShot<T: Real> {
     pub iterations: usize,
     /// Whether the tolerances were met.
     pub status: SolveStatus,
+    /// The sensitivities of the landing to the outgoing velocity at `velocity`, rows
+    /// ∂(x_L, y_L, |v_xy,L|)/∂v0 (the Newton Jacobian, landing time moving with v0), s and
+    /// dimensionless.
+    pub landing_jacobian: Matrix3<T>,
 }
 
 /// The exact desired outgoing velocity: shoots through the real flight.
@@ -545,6 +562,7 @@ pub fn outgoing_velocity_exact<T: Real>(
         landing,
         iterations,
         status,
+        landing_jacobian: landing_jacobian(&cur.landing, &cur.end, physics),
     })
 }
 
