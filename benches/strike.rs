@@ -13,8 +13,8 @@ use pingpong::core::control::PoseReach;
 use pingpong::core::math::{Real, Vec2, Vec3, lit};
 use pingpong::core::robot::GantryLimits;
 use pingpong::core::strike::{
-    CandidateOptions, LandingTarget, OutgoingMethod, ReachCheck, Robot, SelectParams, Strategy,
-    post_bounce_candidates, select_strike,
+    CandidateOptions, LandingTarget, MarginParams, OutgoingMethod, ReachCheck, Robot, SelectParams,
+    Strategy, post_bounce_candidates, select_strike,
 };
 use pingpong::sim::states::load_states;
 use std::hint::black_box;
@@ -118,6 +118,7 @@ fn bench(c: &mut Criterion) {
     let st32 = setup::<f32>();
     let fuzzy = Strategy::<f64>::default();
     let fixed = Strategy::<f64>::fixed_height();
+    let margin = Strategy::<f64>::Margin(MarginParams::default());
     let plane = Strategy::VirtualPlane { y_m: 0.2 };
     let p = SelectParams::<f64>::default();
     let bound = p.with_reach(ReachCheck::Bound);
@@ -153,6 +154,10 @@ fn bench(c: &mut Criterion) {
         &per_state(&s64, |s| run(&st, &fuzzy, &one_ms, s)),
     );
     report(
+        "margin (exact at every candidate, planner)",
+        &per_state(&s64, |s| run(&st, &margin, &p, s)),
+    );
+    report(
         "fixed-height 0.22 m",
         &per_state(&s64, |s| run(&st, &fixed, &p, s)),
     );
@@ -169,6 +174,9 @@ fn bench(c: &mut Criterion) {
 
     c.bench_function("strike_fuzzy_1000_rallies_f64", |b| {
         b.iter(|| s64.iter().filter(|s| run(&st, &fuzzy, &p, s)).count())
+    });
+    c.bench_function("strike_margin_1000_rallies_f64", |b| {
+        b.iter(|| s64.iter().filter(|s| run(&st, &margin, &p, s)).count())
     });
     c.bench_function("strike_fixed_height_1000_rallies_f64", |b| {
         b.iter(|| s64.iter().filter(|s| run(&st, &fixed, &p, s)).count())

@@ -3,12 +3,12 @@
 //! issue 5 (`docs/simulator.md`, "Trials").
 //!
 //! The thresholds are the measured values minus a margin (stated at each assertion): on the
-//! first 40 states with seed 2025 the fuzzy strategy returns 34 of its 35 reachable balls
-//! (97.1 %) and the fixed-height plane 31 of 35 (88.6 %); on all 1000 states (seed 0) they
-//! return 93.2 % and 89.9 %.
+//! first 40 states with seed 2025 the fuzzy strategy, the margin strategy and the
+//! fixed-height plane each return 34 of the 35 reachable balls (97.1 %); on all 1000 states
+//! (seed 0) they return 98.8 %, 98.5 % and 96.3 % (issue 14, `docs/strike.md`).
 
 use pingpong::core::control::ControllerConfig;
-use pingpong::core::strike::Strategy;
+use pingpong::core::strike::{MarginParams, Strategy};
 use pingpong::sim::SimConfig;
 use pingpong::sim::states::{RealState, load_states};
 use pingpong::sim::trial::{
@@ -62,9 +62,9 @@ fn fuzzy_returns_the_reachable_real_balls() {
     let s = summarise("fuzzy", SEED, &records, 0, 0.0, 1);
     assert_eq!(s.trials, TRIALS);
     assert!(s.reachable >= 30, "reachable: {}", s.reachable);
-    // Measured 97.1 % (34/35); 85 % is 8 points below the 1000-state rate.
+    // Measured 97.1 % (34/35); 88 % is three balls fewer.
     assert!(
-        s.return_rate_reachable >= 0.85,
+        s.return_rate_reachable >= 0.88,
         "legal returns of the reachable balls: {:.3} ({} of {}); misses {:?}",
         s.return_rate_reachable,
         s.returned_reachable,
@@ -92,13 +92,31 @@ fn fixed_height_returns_too() {
     let records = run(Strategy::fixed_height(), TRIALS);
     assert_clean(&records);
     let s = summarise("fixed-height", SEED, &records, 0, 0.0, 1);
-    // Measured 88.6 % (31/35); 1000 states: 89.9 %.
+    // Measured 97.1 % (34/35; 88.6 % before the selection checked from the current state);
+    // 88 % is three balls fewer.
     assert!(
-        s.return_rate_reachable >= 0.80,
+        s.return_rate_reachable >= 0.88,
         "legal returns of the reachable balls: {:.3}; misses {:?}",
         s.return_rate_reachable,
         s.misses_reachable
     );
+}
+
+#[test]
+fn margin_returns_too() {
+    let records = run(Strategy::Margin(MarginParams::default()), TRIALS);
+    assert_clean(&records);
+    let s = summarise("margin", SEED, &records, 0, 0.0, 1);
+    // Measured 97.1 % (34/35); 88 % is three balls fewer.
+    assert!(
+        s.return_rate_reachable >= 0.88,
+        "legal returns of the reachable balls: {:.3}; misses {:?}",
+        s.return_rate_reachable,
+        s.misses_reachable
+    );
+    // Measured 44.7 mm.
+    let landing = s.median_landing_error_m.expect("legal returns");
+    assert!(landing < 0.08, "median landing error {landing} m");
 }
 
 #[test]

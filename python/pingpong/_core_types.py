@@ -383,7 +383,7 @@ class VisionSectionDict(TypedDict):
 class StrategySectionDict(TypedDict):
     """``[strategy]``."""
 
-    name: Literal["fuzzy", "fixed-height", "virtual-plane"]
+    name: Literal["fuzzy", "margin", "fixed-height", "virtual-plane"]
     height_m: float
     plane_y_m: float
 

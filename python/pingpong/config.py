@@ -20,7 +20,7 @@ controller)::
     [randomise]         # the per-trial physics draws: enabled, scale, the widths
 
     [strategy]
-    name = "fuzzy"      # fuzzy | fixed-height | virtual-plane
+    name = "fuzzy"      # fuzzy | margin | fixed-height | virtual-plane
     height_m = 0.22     # the fixed-height strategy's plane, m (frame M), in [0.05, 1]
     plane_y_m = 0.2     # the virtual plane's Y, m (frame M), in [-1, 3]
 

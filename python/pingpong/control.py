@@ -18,7 +18,7 @@ from pingpong._core_types import StrikeDict as StrikeDict
 from pingpong._validate import as_float, vec3
 from pingpong.plan import StrikeTrajectory
 
-StrategyName = Literal["fuzzy", "fixed-height", "virtual-plane"]
+StrategyName = Literal["fuzzy", "margin", "fixed-height", "virtual-plane"]
 
 
 def _us(x: Any, name: str) -> int:
@@ -34,7 +34,8 @@ class Controller:
     """The core's controller (f64, default configuration) with a strike strategy.
 
     Args:
-        strategy: ``"fuzzy"`` (Su's fuzzy decision), ``"fixed-height"`` or ``"virtual-plane"``.
+        strategy: ``"fuzzy"`` (Su's fuzzy decision), ``"margin"`` (the largest robustness
+            margin), ``"fixed-height"`` or ``"virtual-plane"``.
         height_m: the fixed-height plane, m. plane_y_m: the virtual plane's Y (frame M), m.
 
     Raises:

@@ -1,7 +1,7 @@
 """The main job: a simulated match against real incoming balls, then the predictor alone.
 
 Part 1 (closed loop): for every real rally state (DeepMind's data, frame T) and each strike
-strategy (fuzzy, fixed-height, virtual-plane), the robot's own controller and drivers play the
+strategy (fuzzy, margin, fixed-height, virtual-plane), the robot's own controller and drivers play the
 ball in the simulated world (``pingpong.sim.run_trials``: rapier gantry, drawn ball physics,
 a 2 mm camera with dropped frames and outliers, the referee). Prints a summary table and
 writes ``return_rates.png`` and ``landing_points.png``. Then one representative ball (the
@@ -197,7 +197,7 @@ def match_part(
     print()
     head = (
         f"{'strategy':>13} | {'trials':>6} {'reachable':>9} {'legal':>5} | "
-        f"{'return rate of reachable [95 % CI]':>34} | {'landing err':>11} {'strike err':>10} | "
+        f"{'return rate of reachable [95 % CI]':>34} | {'landing err':>11} {'p90':>9} {'strike err':>10} | "
         f"{'top misses':<48} | {'wall':>6}"
     )
     print(head)
@@ -208,14 +208,15 @@ def match_part(
         rate = f"{100 * s['return_rate_reachable']:5.1f} % [{100 * lo:4.1f}, {100 * hi:5.1f}]"
         print(
             f"{s['strategy']:>13} | {s['trials']:>6} {s['reachable']:>9} {s['returned']:>5} | {rate:>34} | "
-            f"{_mm(s['median_landing_error_m']):>11} {_mm(s['median_strike_error_m']):>10} | "
+            f"{_mm(s['median_landing_error_m']):>11} {_mm(s['p90_landing_error_m']):>9} "
+            f"{_mm(s['median_strike_error_m']):>10} | "
             f"{_top_misses(s['misses']):<48} | {s['wall_time_s']:5.1f}s"
         )
     violations = sum(int(r.summary["limit_violations"]) for r in results)
     errors = sum(int(r.summary["errors"]) for r in results)
     print(
         "\nlegal = legal returns of all trials; reachable = the oracle found a feasible strike; "
-        "landing err = median distance of the legal returns' landing to the target "
+        "landing err = median distance of the legal returns' landing to the target (p90: its 90th percentile) "
         f"{TARGET_XY} m; strike err = median |actual - predicted| ball centre at the hit. "
         f"Limit violations: {violations}; failed trials: {errors}."
     )

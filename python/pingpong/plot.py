@@ -109,7 +109,7 @@ def prediction_figures(
 
 TABLE_HALF_WIDTH_M = 0.7625
 #: Colours of the strategies in every figure.
-STRATEGY_COLOURS = {"fuzzy": "C0", "fixed-height": "C1", "virtual-plane": "C2"}
+STRATEGY_COLOURS = {"fuzzy": "C0", "margin": "C3", "fixed-height": "C1", "virtual-plane": "C2"}
 
 
 def _table_top_view(ax: Any) -> None:

@@ -36,10 +36,10 @@ from pingpong.strike import StrikeEvaluation, _evaluation
 if TYPE_CHECKING:
     from pingpong.config import Config
 
-StrategyName = Literal["fuzzy", "fixed-height", "virtual-plane"]
+StrategyName = Literal["fuzzy", "margin", "fixed-height", "virtual-plane"]
 
 #: The strike strategies of the controller.
-STRATEGIES: tuple[StrategyName, ...] = ("fuzzy", "fixed-height", "virtual-plane")
+STRATEGIES: tuple[StrategyName, ...] = ("fuzzy", "margin", "fixed-height", "virtual-plane")
 
 #: The world's defaults (``SimConfig``): camera noise sigma per axis (mm), frame drop and
 #: outlier probabilities.
@@ -221,7 +221,8 @@ def run_trials(
         states: (n, 9) real ball states: position (m), velocity (m/s), spin (rad/s), table
             frame T (e.g. :func:`pingpong.data.load_states`); at most 40 m/s and 1500 rad/s.
         strategy: the controller's strike strategy: ``"fuzzy"`` (Su's two-stage fuzzy
-            decision), ``"fixed-height"`` (first rising crossing of ``height_m`` after the
+            decision), ``"margin"`` (the feasible point with the largest robustness margin),
+            ``"fixed-height"`` (first rising crossing of ``height_m`` after the
             bounce) or ``"virtual-plane"`` (the crossing of Y_M = ``plane_y_m``); default the
             configuration's (``fuzzy``).
         seed: the run's seed (each trial's world: ``trial_seed(seed, index)``), 0 <= seed < 2**64
@@ -427,7 +428,8 @@ def trace_trial(
     Args:
         state: (9,) the incoming ball: position (m), velocity (m/s), spin (rad/s), table frame
             T; at most 40 m/s and 1500 rad/s, above the floor (z >= -0.76 m).
-        strategy: ``"fuzzy"``, ``"fixed-height"`` or ``"virtual-plane"`` (see :func:`run_trials`).
+        strategy: ``"fuzzy"``, ``"margin"``, ``"fixed-height"`` or ``"virtual-plane"`` (see
+            :func:`run_trials`).
         seed: the run's seed, 0 <= seed < 2**64.
         index: the trial's index in the run, 0 <= index < 2**64.
         noise_mm, drop, outliers, height_m, plane_y_m, config: as :func:`run_trials` (the

@@ -10,7 +10,7 @@ shifted by (0, -1.37, 0) (same axes). SI units. See ``docs/strike.md``.
 - :func:`racket_for` -> :class:`RacketState`: the paddle normal, velocity, yaw and pitch that
   produce a desired outgoing velocity (mirror law with restitution).
 - :func:`select_strike` -> :class:`StrikeSelection`: the strike point of a strategy
-  (``"fuzzy"``, ``"fixed-height"``, ``"virtual-plane"``) on the predicted post-bounce path,
+  (``"fuzzy"``, ``"margin"``, ``"fixed-height"``, ``"virtual-plane"``) on the predicted post-bounce path,
   with the candidates' criteria; :func:`evaluate_strike` returns the same tables when no point
   is feasible. Both take their options as one :class:`StrikeOptions`.
 
@@ -46,7 +46,7 @@ STAGE2_CRITERIA = ("F1", "F2", "F3")
 _HALF_LENGTH_M = 1.37
 _HALF_WIDTH_M = 0.7625
 
-Strategy = Literal["fuzzy", "fixed-height", "virtual-plane"]
+Strategy = Literal["fuzzy", "margin", "fixed-height", "virtual-plane"]
 
 
 def fuzzy_decide(criteria: Any, weights: Any) -> tuple[int, FloatArray]:
@@ -483,7 +483,7 @@ def evaluate_strike(
     p = vec3(position, "position")
     v = vec3(velocity, "velocity")
     w = vec3(spin, "spin")
-    _choice("strategy", ("fuzzy", "fixed-height", "virtual-plane"), strategy)
+    _choice("strategy", ("fuzzy", "margin", "fixed-height", "virtual-plane"), strategy)
     if options is None:
         options = StrikeOptions()
     elif not isinstance(options, StrikeOptions):
@@ -504,7 +504,8 @@ def select_strike(
     Args:
         position, velocity, spin: (3,) the predicted ball at ``options.t_now``, frame T
             (before or after its bounce on the robot's half).
-        strategy: ``"fuzzy"`` (Su's two-stage decision), ``"fixed-height"`` (first rising
+        strategy: ``"fuzzy"`` (Su's two-stage decision), ``"margin"`` (the feasible
+            candidate with the largest robustness margin), ``"fixed-height"`` (first rising
             crossing of z = ``options.z_m``) or ``"virtual-plane"`` (crossing of Y_M =
             ``options.y_m``).
         options: :class:`StrikeOptions` (target, candidates, readings, the robot's pose and

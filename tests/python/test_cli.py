@@ -247,7 +247,7 @@ def test_parse_config_is_the_rust_parser() -> None:
         ("[vision]\nnoise_mm = 'a'\n", "vision.noise_mm must be a number"),
         ("[sim]\nseed = 1.5\n", "sim.seed must be an integer"),
         ("[vision]\ndrop = 1.5\n", "vision.drop must be in [0, 1], got 1.5"),
-        ("[strategy]\nname = 'lob'\n", "strategy.name must be one of fuzzy, fixed-height, virtual-plane"),
+        ("[strategy]\nname = 'lob'\n", "strategy.name must be one of fuzzy, margin, fixed-height, virtual-plane"),
         ("[demo]\nlimit = 0\n", "demo.limit must be in [1, 2^64), got 0"),
     ],
 )

@@ -41,11 +41,11 @@ def test_demo_writes_plots(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, caps
     text = capsys.readouterr().out
     assert "150ms" in text and "pos median" in text
     assert "return rate of reachable" in text
-    for strategy in ("fuzzy", "fixed-height", "virtual-plane"):
+    for strategy in ("fuzzy", "margin", "fixed-height", "virtual-plane"):
         assert f"{strategy} |" in text
     assert "traced trial" in text and "|executed - planned| paddle position at the hit" in text
     names = ["return_rates.png", "landing_points.png", "prediction_side_view.png", "prediction_errors.png"]
-    names += [f"paddle_path_{s}.png" for s in ("fuzzy", "fixed-height", "virtual-plane")] + ["strike_candidates.png"]
+    names += [f"paddle_path_{s}.png" for s in ("fuzzy", "margin", "fixed-height", "virtual-plane")] + ["strike_candidates.png"]
     for name in names:
         png = tmp_path / name
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name

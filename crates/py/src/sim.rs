@@ -7,7 +7,7 @@ use std::time::Instant;
 use numpy::{PyArray1, PyArray2, PyReadonlyArray2, ndarray::Array2};
 use pingpong_core::ball::BallState;
 use pingpong_core::math::Vec3;
-use pingpong_core::strike::Strategy;
+use pingpong_core::strike::{MarginParams, Strategy};
 use pingpong_sim::RunConfig;
 use pingpong_sim::states::{RealState, check_state};
 use pingpong_sim::trial::{Incoming, Summary, TrialRecord, TrialSetup, run_trials_from};
@@ -24,6 +24,7 @@ const MAX_TRIALS: usize = 1_000_000;
 pub(crate) fn strategy_of(name: &str, height_m: f64, plane_y_m: f64) -> PyResult<Strategy<f64>> {
     match name {
         "fuzzy" => Ok(Strategy::default()),
+        "margin" => Ok(Strategy::Margin(MarginParams::default())),
         "fixed-height" => {
             if !(height_m.is_finite() && (0.05..=1.0).contains(&height_m)) {
                 return Err(value_error(format!(
@@ -41,7 +42,7 @@ pub(crate) fn strategy_of(name: &str, height_m: f64, plane_y_m: f64) -> PyResult
             Ok(Strategy::VirtualPlane { y_m: plane_y_m })
         }
         other => Err(value_error(format!(
-            "strategy must be 'fuzzy', 'fixed-height' or 'virtual-plane', got {other:?}"
+            "strategy must be 'fuzzy', 'margin', 'fixed-height' or 'virtual-plane', got {other:?}"
         ))),
     }
 }

@@ -13,10 +13,11 @@ use pingpong_core::math::{Vec2, Vec3};
 use pingpong_core::robot::{AXES, AxisLimits, GantryLimits};
 use pingpong_core::strike::{
     BounceSearch, CandidateOptions, EnergyReading, ExactOptions, FuzzyParams, LandingTarget,
-    NetSpec, OutgoingMethod, PaddleLimits, PaddleMotion, PaperOptions, RacketParams, ReachCheck,
-    RegionPenalty, Robot, SelectParams, ShotPhysics, ShotRequest, Strategy, Strike, StrikeError,
-    StrikeEvaluation, StrikeSource, evaluate_strike, fuzzy_decide as core_fuzzy_decide,
-    outgoing_velocity_exact, outgoing_velocity_paper, racket_for as core_racket_for,
+    MarginParams, NetSpec, OutgoingMethod, PaddleLimits, PaddleMotion, PaperOptions, RacketParams,
+    ReachCheck, RegionPenalty, Robot, SelectParams, ShotPhysics, ShotRequest, Strategy, Strike,
+    StrikeError, StrikeEvaluation, StrikeSource, evaluate_strike,
+    fuzzy_decide as core_fuzzy_decide, outgoing_velocity_exact, outgoing_velocity_paper,
+    racket_for as core_racket_for,
 };
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -277,10 +278,11 @@ fn strategy_of(o: &SelectOptions) -> PyResult<Strategy<f64>> {
                 .with_penalty(penalty)
                 .with_stage2_points(o.stage2_points),
         )),
+        "margin" => Ok(Strategy::Margin(MarginParams::default())),
         "fixed-height" => Ok(Strategy::FixedHeight { z_m: o.z_m }),
         "virtual-plane" => Ok(Strategy::VirtualPlane { y_m: o.y_m }),
         other => Err(value_error(format!(
-            "strategy must be \"fuzzy\", \"fixed-height\" or \"virtual-plane\", got {other:?}"
+            "strategy must be \"fuzzy\", \"margin\", \"fixed-height\" or \"virtual-plane\", got {other:?}"
         ))),
     }
 }

@@ -516,7 +516,7 @@ fn prepositioning_stays_within_the_limits() {
     // `preposition_frames` frames.
     let cfg = ControllerConfig::<f64>::default();
     let mut moves = 0;
-    for x0 in [-0.6, 0.0, 0.5] {
+    for x0 in [-0.6, 0.0, 0.3, 0.5] {
         for vx in [-1.6, -0.5, 0.8, 1.6] {
             for (vy, vz) in [(-5.0, 0.8), (-7.0, 0.3)] {
                 let tr = truth([x0, 1.2, 0.35], [vx, vy, vz], [-20.0, 0.0, 5.0]);
