@@ -7,7 +7,7 @@ use pingpong_core::drive::{
 };
 use pingpong_core::math::{Real, Vec3, lit, to_f64};
 use pingpong_core::pulse::{AxisScaling, ServoConfig, StepperConfig};
-use pingpong_core::strike::{FuzzyParams, Strategy, StrategyKind};
+use pingpong_core::strike::{FuzzyParams, MarginParams, Strategy, StrategyKind};
 
 use crate::WireError;
 use crate::message::{
@@ -101,6 +101,7 @@ impl From<StrategyKind> for StrategySpecKind {
             StrategyKind::Fuzzy => StrategySpecKind::Fuzzy,
             StrategyKind::FixedHeight => StrategySpecKind::FixedHeight,
             StrategyKind::VirtualPlane => StrategySpecKind::VirtualPlane,
+            StrategyKind::Margin => StrategySpecKind::Margin,
         }
     }
 }
@@ -111,6 +112,7 @@ impl From<StrategySpecKind> for StrategyKind {
             StrategySpecKind::Fuzzy => StrategyKind::Fuzzy,
             StrategySpecKind::FixedHeight => StrategyKind::FixedHeight,
             StrategySpecKind::VirtualPlane => StrategyKind::VirtualPlane,
+            StrategySpecKind::Margin => StrategyKind::Margin,
         }
     }
 }
@@ -133,6 +135,10 @@ pub fn strategy_spec<T: Real>(s: &Strategy<T>) -> Result<StrategySpec, WireError
         Strategy::Fuzzy(_) => Err(WireError::OutOfRange(
             "the fuzzy strategy travels with its default parameters only",
         )),
+        Strategy::Margin(p) if *p == MarginParams::default() => Ok(StrategySpec::Margin),
+        Strategy::Margin(_) => Err(WireError::OutOfRange(
+            "the margin strategy travels with its default parameters only",
+        )),
     }
 }
 
@@ -140,6 +146,7 @@ pub fn strategy_spec<T: Real>(s: &Strategy<T>) -> Result<StrategySpec, WireError
 pub fn strategy<T: Real>(s: StrategySpec) -> Strategy<T> {
     match s {
         StrategySpec::Fuzzy => Strategy::Fuzzy(FuzzyParams::default()),
+        StrategySpec::Margin => Strategy::Margin(MarginParams::default()),
         StrategySpec::FixedHeight { z_m } => Strategy::FixedHeight { z_m: core(z_m) },
         StrategySpec::VirtualPlane { y_m } => Strategy::VirtualPlane { y_m: core(y_m) },
     }

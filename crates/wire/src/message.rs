@@ -114,6 +114,9 @@ pub enum StrategySpec {
         /// Y, m.
         y_m: f32,
     },
+    /// The largest robustness margin, default parameters (issue 14; last, so that the
+    /// earlier variants keep their encoding).
+    Margin,
 }
 
 /// Starts (or restarts) a session (host → device): a fresh controller at home at rest at
@@ -226,6 +229,8 @@ pub enum StrategySpecKind {
     FixedHeight,
     /// Virtual plane.
     VirtualPlane,
+    /// Margin.
+    Margin,
 }
 
 /// Counters of refused input (one end's; every refusal counted once).
@@ -375,7 +380,7 @@ impl Message {
                     }
                 }
                 match h.strategy {
-                    StrategySpec::Fuzzy => Ok(()),
+                    StrategySpec::Fuzzy | StrategySpec::Margin => Ok(()),
                     StrategySpec::FixedHeight { z_m: x }
                     | StrategySpec::VirtualPlane { y_m: x } => finite(&[x], "strategy parameter"),
                 }
