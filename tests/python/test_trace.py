@@ -126,6 +126,9 @@ def test_the_selection_is_the_executed_strike(traces: dict[str, list[TrialTrace]
             assert m >= 1 and e.tables.candidate_positions.shape == (m, 3)
             if name == "fuzzy":
                 assert len(e.tables.stage2_positions) >= 1
+            elif name == "margin":
+                # The margin strategy chooses among the stage-1 candidates, fully checked.
+                assert e.strike.source == "stage1"
             else:
                 assert e.strike.source == "crossing"
                 if name == "fixed-height":
