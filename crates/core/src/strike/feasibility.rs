@@ -118,6 +118,7 @@ pub(crate) struct Shot<T: Real> {
     pub(crate) method: OutgoingMethod,
     /// The exact solver's landing velocity and ∂(x_L, y_L, |v_xy,L|)/∂v0 (`None` from the
     /// paper's method).
+    #[cfg_attr(not(feature = "margin"), allow(dead_code))]
     pub(crate) landing_jacobian: Option<(Vec3<T>, Mat3<T>)>,
 }
 
@@ -238,6 +239,7 @@ impl<T: Real> Ctx<'_, T> {
     }
 
     /// [`Ctx::check_full`] with the outgoing solver's answer.
+    #[cfg_attr(not(feature = "margin"), allow(dead_code))]
     pub(crate) fn check_full_shot(
         &self,
         c: &Candidate<T>,

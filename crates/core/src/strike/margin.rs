@@ -21,6 +21,8 @@
 //! error δ_s along its normal moves the contact by δ_s / Nᵀ(V − I) in time; an error δ_v of
 //! the predicted incoming velocity moves the outgoing one by (∂O/∂I) δ_v.
 
+#![cfg_attr(not(feature = "margin"), allow(dead_code, unused_imports))]
+
 use super::candidates::CandidateList;
 use super::error::{StrikeError, check_finite};
 use super::feasibility::{Ctx, Deepest, Refusal, Shot};

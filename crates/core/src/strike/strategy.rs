@@ -19,7 +19,9 @@
 use super::candidates::scan_path;
 use super::error::{StrikeError, check_finite, check_finite3};
 use super::feasibility::{Ctx, Reach};
-use super::margin::{MarginParams, margin_select};
+use super::margin::MarginParams;
+#[cfg(feature = "margin")]
+use super::margin::margin_select;
 use super::outgoing::ShotPhysics;
 use super::region::RegionPenalty;
 use super::request::{LandingTarget, Robot, SelectParams};
@@ -253,7 +255,12 @@ pub fn evaluate_strike<T: Real>(
     }
     let strike = match (strategy, crossing) {
         (Strategy::Fuzzy(f), _) => fuzzy_select(&ctx, f, &cands.list, &cands.bounce, &mut tables),
+        #[cfg(feature = "margin")]
         (Strategy::Margin(m), _) => margin_select(&ctx, m, &cands.list, &mut tables),
+        #[cfg(not(feature = "margin"))]
+        (Strategy::Margin(_), _) => Err(StrikeError::InvalidInput(
+            "the margin strategy is not in this build (cargo feature margin)",
+        )),
         (_, Some(found)) => found.and_then(|c| {
             let s = ctx
                 .check_full(&c, StrikeSource::Crossing, None)

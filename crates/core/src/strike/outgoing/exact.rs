@@ -278,6 +278,7 @@ pub fn fly_to_landing<T: Real>(
 
 /// The landing of `v0` from `hit_point` and its sensitivities ∂(x_L, y_L, |v_xy,L|)/∂v0 (as
 /// [`ExactShot::landing_jacobian`]), for a velocity that did not come from the exact solver.
+#[cfg_attr(not(feature = "margin"), allow(dead_code))]
 pub(crate) fn landing_with_jacobian<T: Real>(
     hit_point: &Vec3<T>,
     v0: &Vec3<T>,
