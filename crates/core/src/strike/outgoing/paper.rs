@@ -135,10 +135,12 @@ pub fn outgoing_velocity_paper<T: Real>(
         let grad = jac.transpose() * r;
         let mut improved = false;
         for _ in 0..16 {
-            let damped = SMatrix::<T, 7, 7>::from_fn(|i, j| {
-                let x = jtj.get((i, j)).copied().unwrap_or(T::zero());
-                if i == j { x + lambda * (x + eps) } else { x }
-            });
+            let mut damped = jtj;
+            for (j, col) in damped.data.0.iter_mut().enumerate() {
+                if let Some(x) = col.get_mut(j) {
+                    *x = *x + lambda * (*x + eps);
+                }
+            }
             let Some(chol) = crate::linalg::cholesky(&damped) else {
                 lambda *= lit(10.0);
                 continue;
@@ -168,7 +170,7 @@ pub fn outgoing_velocity_paper<T: Real>(
     if status != SolveStatus::Converged && r.amax() <= tol_stop {
         status = SolveStatus::Converged;
     }
-    let t_f = u.get(6).copied().unwrap_or(T::zero());
+    let t_f = flight_time(&u);
     if t_f.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) || !finite7(&u) {
         return Err(StrikeError::NotConverged(
             "paper method: no positive flight time",
@@ -204,11 +206,14 @@ pub(crate) struct PaperSystem<T: Real> {
 }
 
 pub(crate) fn split<T: Real>(u: &SVector<T, 7>) -> (Vec3<T>, Vec3<T>) {
-    let at = |i: usize| u.get(i).copied().unwrap_or(T::zero());
-    (
-        Vec3::new(at(0), at(1), at(2)),
-        Vec3::new(at(3), at(4), at(5)),
-    )
+    let [[a0, a1, a2, b0, b1, b2, _]] = u.data.0;
+    (Vec3::new(a0, a1, a2), Vec3::new(b0, b1, b2))
+}
+
+/// The flight time t_f, the last component of u.
+fn flight_time<T: Real>(u: &SVector<T, 7>) -> T {
+    let [[.., t_f]] = u.data.0;
+    t_f
 }
 
 pub(crate) fn finite7<T: Real>(u: &SVector<T, 7>) -> bool {
@@ -218,7 +223,7 @@ pub(crate) fn finite7<T: Real>(u: &SVector<T, 7>) -> bool {
 impl<T: Real> PaperSystem<T> {
     fn residual(&self, u: &SVector<T, 7>) -> SVector<T, 7> {
         let (a, b) = split(u);
-        let t = u.get(6).copied().unwrap_or(T::zero());
+        let t = flight_time(u);
         let two = lit::<T>(2.0);
         let v_l = a * (two * t) + b; // Su, eq. 13 at t_f
         let s = (self.speed * self.speed + v_l.z * v_l.z).sqrt(); // Su, text after eq. 15
@@ -241,7 +246,7 @@ impl<T: Real> PaperSystem<T> {
     /// row 7 `[2t hᵀ, hᵀ, 2 hᵀa]`.
     fn jacobian(&self, u: &SVector<T, 7>) -> SMatrix<T, 7, 7> {
         let (a, b) = split(u);
-        let t = u.get(6).copied().unwrap_or(T::zero());
+        let t = flight_time(u);
         let two = lit::<T>(2.0);
         let v_l = a * (two * t) + b;
         let s = (self.speed * self.speed + v_l.z * v_l.z).sqrt();
@@ -252,22 +257,35 @@ impl<T: Real> PaperSystem<T> {
         let h = Vec3::new(v_l.x, v_l.y, T::zero()) / self.speed;
         let ma = m * a * two;
         let ha = h.dot(&a) * two;
-        SMatrix::<T, 7, 7>::from_fn(|i, j| {
-            let m_ij = |ii: usize, jj: usize| m.get((ii, jj)).copied().unwrap_or(T::zero());
-            let eye = |ii: usize, jj: usize| if ii == jj { T::one() } else { T::zero() };
-            let comp = |v: &Vec3<T>, k: usize| v.get(k).copied().unwrap_or(T::zero());
-            match (i, j) {
-                (0..=2, 0..=2) => eye(i, j) * t * t,
-                (0..=2, 3..=5) => eye(i, j - 3) * t,
-                (0..=2, _) => comp(&v_l, i),
-                (3..=5, 0..=2) => eye(i - 3, j) * two + m_ij(i - 3, j) * two * t,
-                (3..=5, 3..=5) => m_ij(i - 3, j - 3),
-                (3..=5, _) => comp(&ma, i - 3),
-                (_, 0..=2) => comp(&h, j) * two * t,
-                (_, 3..=5) => comp(&h, j - 3),
-                _ => ha,
-            }
-        })
+        // Column by column (u = a, b, t_f), from M's columns and the components: no index.
+        let eye = |k: usize, r: usize| if k == r { T::one() } else { T::zero() };
+        let a_col = |k: usize, [m0, m1, m2]: [T; 3], hk: T| {
+            [
+                eye(k, 0) * t * t,
+                eye(k, 1) * t * t,
+                eye(k, 2) * t * t,
+                eye(k, 0) * two + m0 * two * t,
+                eye(k, 1) * two + m1 * two * t,
+                eye(k, 2) * two + m2 * two * t,
+                hk * two * t,
+            ]
+        };
+        let b_col = |k: usize, [m0, m1, m2]: [T; 3], hk: T| {
+            [eye(k, 0) * t, eye(k, 1) * t, eye(k, 2) * t, m0, m1, m2, hk]
+        };
+        let [mc0, mc1, mc2] = m.data.0;
+        let [[h0, h1, h2]] = h.data.0;
+        let [[v0, v1, v2]] = v_l.data.0;
+        let [[ma0, ma1, ma2]] = ma.data.0;
+        SMatrix::from_data(nalgebra::ArrayStorage([
+            a_col(0, mc0, h0),
+            a_col(1, mc1, h1),
+            a_col(2, mc2, h2),
+            b_col(0, mc0, h0),
+            b_col(1, mc1, h1),
+            b_col(2, mc2, h2),
+            [v0, v1, v2, ma0, ma1, ma2, ha],
+        ]))
     }
 }
 
