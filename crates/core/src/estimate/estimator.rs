@@ -143,7 +143,6 @@ struct LearnPending<T: Real> {
     takeoff_us: u64,
     before: BallState<T>,
     vel_var: Vec3<T>,
-    spin_var: Vec3<T>,
     /// The incoming spin's covariance block, (rad/s)².
     spin_cov: nalgebra::Matrix3<T>,
 }
@@ -459,7 +458,7 @@ impl<T: Real, const N: usize> Estimator<T, N> {
             return Ok(UpdateOutcome::Buffering);
         };
         let (mut state, mut cov) = (fit.state, fit.cov);
-        self.apply_spin_prior(&mut state, &mut cov);
+        self.spin_prior.apply(&mut state, &mut cov);
         let mut track = new_track(fit.t_us, state, cov, used_frames(&fit));
         for i in fit.last + 1..frames.len() {
             if let Some(o) = frames.get(i) {
@@ -481,7 +480,7 @@ impl<T: Real, const N: usize> Estimator<T, N> {
         let kind = self.classify(old, fit.t_us, &fit.state);
         let (mut state, mut cov) = (fit.state, fit.cov);
         if kind.0 == ReinitKind::NewFlight {
-            self.apply_spin_prior(&mut state, &mut cov);
+            self.spin_prior.apply(&mut state, &mut cov);
         } else {
             // The same ball: the fit sees no spin, the old track does (carried through
             // any bounce by the map). Keep it, with its covariance widened by a real
@@ -704,7 +703,7 @@ impl<T: Real, const N: usize> Estimator<T, N> {
         let sample = BounceSample {
             before: lp.before,
             before_vel_var: lp.vel_var,
-            before_spin_var: lp.spin_var,
+            before_spin_var: lp.spin_cov.diagonal(),
             takeoff_vel: vel,
             takeoff_vel_var: vel_var,
         };
@@ -713,21 +712,6 @@ impl<T: Real, const N: usize> Estimator<T, N> {
             if learned.validate().is_ok() {
                 self.model.bounce = learned;
             }
-        }
-    }
-}
-
-impl<T: Real, const N: usize> Estimator<T, N> {
-    /// A new flight's spin prior: the learned one when there is one
-    /// ([`SpinPrior::for_velocity`]), else the fit's (zero mean, the configured σ).
-    fn apply_spin_prior(&self, state: &mut BallState<T>, cov: &mut Mat9<T>) {
-        let Some((mean, c)) = self.spin_prior.for_velocity(&state.vel) else {
-            return;
-        };
-        state.spin = mean;
-        // nalgebra stores column-major: entry k is row k % 3, column k / 3.
-        for (k, v) in c.iter().enumerate() {
-            set(cov, 6 + k % 3, 6 + k / 3, *v);
         }
     }
 }
@@ -856,7 +840,6 @@ fn propagate<T: Real>(
                         takeoff_us: to_us(t_s + dwell),
                         before,
                         vel_var: diag(3),
-                        spin_var: diag(6),
                         spin_cov: pm.fixed_view::<3, 3>(6, 6).into_owned(),
                     });
                 }

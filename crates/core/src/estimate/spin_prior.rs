@@ -30,6 +30,8 @@
 //! upward for a level flight: sidespin). A nearly vertical velocity (`|ẑ × v| < 0.1 |v|`)
 //! has no such axes: it neither teaches nor uses the prior.
 
+use super::jacobian::{Mat9, set};
+use crate::ball::BallState;
 use crate::math::{Real, Vec3, lit};
 use nalgebra::Matrix3;
 
@@ -135,6 +137,20 @@ impl<T: Real> SpinPrior<T> {
         let r = ball_axes(vel)?;
         let var = Matrix3::from_diagonal(&sigma.component_mul(&sigma));
         Some((r * mean, r * var * r.transpose()))
+    }
+
+    /// Gives a new flight's fit (`state`, its 9-D covariance `cov`) this prior
+    /// ([`for_velocity`](Self::for_velocity)); unchanged without one (the fit's zero mean and
+    /// configured σ stay).
+    pub fn apply(&self, state: &mut BallState<T>, cov: &mut Mat9<T>) {
+        let Some((mean, c)) = self.for_velocity(&state.vel) else {
+            return;
+        };
+        state.spin = mean;
+        // nalgebra stores column-major: entry k is row k % 3, column k / 3.
+        for (k, v) in c.iter().enumerate() {
+            set(cov, 6 + k % 3, 6 + k / 3, *v);
+        }
     }
 }
 
