@@ -6,7 +6,9 @@
 //! them. It must learn both numbers, its map must then predict a new flight's take-off better
 //! than the configured one, and on the model's own table it must stay at the model.
 
-use pingpong_core::ball::{BallModel, BallState, BounceParams, Event, Rollout, RolloutOptions};
+mod common;
+
+use pingpong_core::ball::{BallModel, BallState, BounceParams};
 use pingpong_core::estimate::{Estimator, EstimatorParams, Observation};
 use pingpong_core::math::Vec3;
 use pingpong_core::predict::{BounceSelector, PredictOptions, predict_bounce};
@@ -45,15 +47,7 @@ fn incoming(rng: &mut Xoshiro256PlusPlus) -> BallState<f64> {
 
 /// (t_us, true state) every 8 ms for 0.45 s.
 fn truth(s0: BallState<f64>, model: &BallModel<f64>) -> Vec<(u64, BallState<f64>)> {
-    let opts = RolloutOptions::default()
-        .with_dt_s(1e-3)
-        .with_max_steps(450);
-    Rollout::new(s0, 0.0, model, opts)
-        .expect("valid")
-        .take_while(|s| !matches!(s.event, Some(Event::StepLimit)))
-        .step_by(8)
-        .map(|s| (1_000_000 + (s.t_s * 1e6).round() as u64, s.state))
-        .collect()
+    common::truth_125hz(s0, model, 450)
 }
 
 /// An estimator that has seen `flights` flights on `table` (σ = 2 mm), reset after each.

@@ -6,7 +6,9 @@
 //! 20 frames, the bounce some 0.3 s ahead) must then predict its bounce better than a fresh
 //! estimator with the configured zero-mean prior.
 
-use pingpong_core::ball::{BallModel, BallState, Event, Rollout, RolloutOptions};
+mod common;
+
+use pingpong_core::ball::{BallModel, BallState};
 use pingpong_core::estimate::spin_prior::ball_axes;
 use pingpong_core::estimate::{Estimator, EstimatorParams, Observation};
 use pingpong_core::math::Vec3;
@@ -41,15 +43,7 @@ fn incoming(rng: &mut Xoshiro256PlusPlus) -> BallState<f64> {
 
 /// (t_us, true state) every 8 ms for 0.6 s.
 fn truth(s0: BallState<f64>, model: &BallModel<f64>) -> Vec<(u64, BallState<f64>)> {
-    let opts = RolloutOptions::default()
-        .with_dt_s(1e-3)
-        .with_max_steps(600);
-    Rollout::new(s0, 0.0, model, opts)
-        .expect("valid")
-        .take_while(|s| !matches!(s.event, Some(Event::StepLimit)))
-        .step_by(8)
-        .map(|s| (1_000_000 + (s.t_s * 1e6).round() as u64, s.state))
-        .collect()
+    common::truth_125hz(s0, model, 600)
 }
 
 fn params(learn: bool) -> EstimatorParams<f64> {
