@@ -12,6 +12,8 @@
 //! - [`observation`] — [`Observation`] and the ring [`ObservationWindow`];
 //! - [`params`] — [`EstimatorParams`] (plain data, `Default`, `validate()`);
 //! - [`estimator`] — [`Estimator`], [`Estimate`], [`UpdateOutcome`], [`BounceSeen`];
+//! - `ekf` — the filter's two steps on a track: the propagation through the ball model and
+//!   the gated measurement update;
 //! - [`quality`] — [`Quality`] and its [`usable`](Quality::usable) flag;
 //! - [`noise`] — [`MeasurementNoise`]: the measurement noise adapted from the innovations;
 //! - [`bounce_learning`] — [`BounceLearning`]: the table's bounce learned from the bounces seen;
@@ -45,6 +47,7 @@
 //! ```
 
 pub mod bounce_learning;
+mod ekf;
 pub mod error;
 pub mod estimator;
 mod init;
@@ -56,10 +59,9 @@ pub mod quality;
 pub mod spin_prior;
 
 pub use bounce_learning::{BounceLearning, BounceSample};
+pub use ekf::MAX_SUBSTEPS;
 pub use error::EstimateError;
-pub use estimator::{
-    BounceSeen, Estimate, Estimator, MAX_PREDICT_US, MAX_SUBSTEPS, ReinitKind, UpdateOutcome,
-};
+pub use estimator::{BounceSeen, Estimate, Estimator, MAX_PREDICT_US, ReinitKind, UpdateOutcome};
 pub use jacobian::{Mat9, Vec9};
 pub use noise::MeasurementNoise;
 pub use observation::{MAX_FRAME_SIGMA_M, MIN_FRAME_SIGMA_M, Observation, ObservationWindow};
