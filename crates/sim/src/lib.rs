@@ -13,7 +13,7 @@
 //! - [`launcher`]: incoming balls from real states and a parametric launcher;
 //! - [`opponent`]: a simple opponent returning balls for rallies;
 //! - [`referee`]: legal returns, landing points and why a miss was a miss;
-//! - [`replay`]: closed-loop replay of recorded flights (the truth ball on a spline of the
+//! - [`replay`]: closed-loop replay of recorded flights (the truth ball on the smooth path of the
 //!   recording until the paddle touches it, the recorded frames as the camera's);
 //! - [`run_config`]: the run configuration (TOML) shared by the CLI and the Python package;
 //! - [`rng`]: the seeded, value-stable random streams;

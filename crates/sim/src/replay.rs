@@ -2,16 +2,19 @@
 //!
 //! A [`Replay`] is one recorded [`Flight`] (frame T, travelling toward −y) put on the sim's
 //! clock: its first frame is at world t = 0.
-//! - **The truth ball** follows a natural cubic spline of the recorded points (one per axis,
-//!   in time: C², zero second derivative at both ends, knots at the frame times, so it passes
-//!   through every recorded point exactly) until the paddle first touches it. The world
-//!   checks the spline's chord of every sub-step against the moving paddle (the same parry
-//!   time of impact as for its own ball); in the world step where a touch is found, or the
-//!   one that runs past the last frame, the sim's physics takes over from the spline's state
-//!   at the step's start: its position and velocity, and the spin of the controller's
-//!   latest strike prediction (its estimate of the incoming spin at the hit), or zero spin
-//!   before the controller has predicted one. The physics then finds the contact itself in
-//!   that step (its path differs from the spline's by micrometres over 1 ms).
+//! - **The truth ball** follows the recording's smooth path ([`SmoothPath`]: per segment
+//!   between the recorded bounces and per axis a cubic smoothing spline, C², whose weight
+//!   comes from the recording's own noise, [`Replay::recorded_noise_m`]) until the paddle
+//!   first touches it. The recorded points are measurements (ball + camera error); a curve
+//!   through each of them would hand the physics a velocity with the camera's error
+//!   differentiated (σ/h ≈ 0.4 m/s at 125 Hz and 3 mm). The world checks the path's chord of
+//!   every sub-step against the moving paddle (the same parry time of impact as for its own
+//!   ball); in the world step where a touch is found, or the one that runs past the last
+//!   frame, the sim's physics takes over from the path's state at the step's start: its
+//!   position and velocity, and the spin of the controller's latest strike prediction (its
+//!   estimate of the incoming spin at the hit), or zero spin before the controller has
+//!   predicted one. The physics then finds the contact itself in that step (its path
+//!   differs from the spline's by micrometres over 1 ms).
 //! - **The recorded bounces** ([`Flight::bounces`]) are the table events of the scripted
 //!   ball (the referee counts them), at their measured touch times.
 //! - **The camera** delivers the recorded points as frames at their own times (so with the
@@ -23,7 +26,7 @@
 //!   sim's ball as in the other trials. [`crate::vision::VisionStats`] counts only the sim
 //!   camera's frames (the replayed ones are in the controller's `frames`).
 //! - **The oracle** ([`crate::trial::reachability_of`]) flies the same script without the
-//!   paddle: the spline to the last frame, then the drawn physics.
+//!   paddle: the smooth path to the last frame, then the drawn physics.
 
 use pingpong_core::ball::BallState;
 use pingpong_core::math::Vec3;
@@ -34,75 +37,15 @@ use std::path::Path;
 use crate::config::{BallConfig, VisionConfig};
 use crate::paddle::find_contact;
 use crate::rng::Rng;
-use crate::tracks::{self, Flight, RigidTransform, SplitOptions, TableFit, TrackError, Turn};
+use crate::tracks::{
+    self, Flight, RigidTransform, SmoothPath, SplitOptions, StatsOptions, TableFit, TrackError,
+    Turn,
+};
 use crate::trial::{
     TrialError, TrialRecord, TrialSetup, par_trials, reachability_of, run_trial_with,
 };
 use crate::truth_ball::{BallEvent, BallEventKind, PaddleInStep, TruthBall, TruthPhysics};
 use crate::vision::{FrameTruth, Observation};
-
-/// A natural cubic spline through `(t_i, y_i)`, `t` strictly increasing.
-#[derive(Clone, Debug, PartialEq)]
-struct Spline1 {
-    t: Vec<f64>,
-    y: Vec<f64>,
-    /// Second derivatives at the knots (zero at both ends).
-    m: Vec<f64>,
-}
-
-impl Spline1 {
-    fn new(t: &[f64], y: &[f64]) -> Self {
-        let n = t.len();
-        let mut m = vec![0.0; n];
-        if n >= 3 {
-            // Tridiagonal system for the interior second derivatives (Thomas algorithm).
-            let k = n - 2;
-            let mut diag = vec![0.0; k];
-            let mut upper = vec![0.0; k];
-            let mut rhs = vec![0.0; k];
-            for i in 0..k {
-                let (h0, h1) = (t[i + 1] - t[i], t[i + 2] - t[i + 1]);
-                diag[i] = 2.0 * (h0 + h1);
-                upper[i] = h1;
-                rhs[i] = 6.0 * ((y[i + 2] - y[i + 1]) / h1 - (y[i + 1] - y[i]) / h0);
-            }
-            for i in 1..k {
-                let lower = t[i + 1] - t[i];
-                let w = lower / diag[i - 1];
-                diag[i] -= w * upper[i - 1];
-                rhs[i] -= w * rhs[i - 1];
-            }
-            for i in (0..k).rev() {
-                let next = if i + 1 < k { m[i + 2] } else { 0.0 };
-                m[i + 1] = (rhs[i] - upper[i] * next) / diag[i];
-            }
-        }
-        Self {
-            t: t.to_vec(),
-            y: y.to_vec(),
-            m,
-        }
-    }
-
-    /// Value and first derivative at `t` (the end segments extended as cubics).
-    fn eval(&self, t: f64) -> (f64, f64) {
-        let n = self.t.len();
-        if n == 1 {
-            return (self.y[0], 0.0);
-        }
-        let i = match self.t.partition_point(|&x| x <= t) {
-            0 => 0,
-            j => (j - 1).min(n - 2),
-        };
-        let h = self.t[i + 1] - self.t[i];
-        let (a, b) = ((self.t[i + 1] - t) / h, (t - self.t[i]) / h);
-        let (m0, m1) = (self.m[i], self.m[i + 1]);
-        let (y0, y1) = (self.y[i], self.y[i + 1]);
-        let y = a * y0 + b * y1 + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * h * h / 6.0;
-        let dy = (y1 - y0) / h + (-(3.0 * a * a - 1.0) * m0 + (3.0 * b * b - 1.0) * m1) * h / 6.0;
-        (y, dy)
-    }
-}
 
 /// One recorded flight put on the sim's clock (see the module docs).
 #[derive(Clone, Debug, PartialEq)]
@@ -117,7 +60,10 @@ pub struct Replay {
     pub bounces: Vec<(f64, Vec3<f64>, Vec3<f64>)>,
     /// Extra camera noise σ per axis, m (default none).
     pub noise_sigma_m: [f64; 3],
-    axes: [Spline1; 3],
+    /// The recording's own noise σ per axis, m ([`tracks::track_stats`]; NaN when no window
+    /// fits), which sets the truth's smoothing.
+    pub recorded_noise_m: Vec3<f64>,
+    path: SmoothPath,
 }
 
 impl Replay {
@@ -131,23 +77,22 @@ impl Replay {
         }
         let t_s: Vec<f64> = t_rec.iter().map(|t| t - t0).collect();
         let pos_m = flight.track.pos_m().to_vec();
-        let axis = |k: usize| {
-            let y: Vec<f64> = pos_m.iter().map(|p| p[k]).collect();
-            Spline1::new(&t_s, &y)
-        };
-        let axes = [axis(0), axis(1), axis(2)];
-        let bounces = flight
+        let bounces: Vec<(f64, Vec3<f64>, Vec3<f64>)> = flight
             .bounces
             .iter()
             .map(|b| (b.t_s - t0, b.vel_before_m_s, b.vel_after_m_s))
             .collect();
+        let recorded_noise_m = tracks::track_stats(flight, &StatsOptions::default()).noise_m;
+        let cuts: Vec<f64> = bounces.iter().map(|b| b.0).collect();
+        let path = SmoothPath::new(&t_s, &pos_m, &cuts, recorded_noise_m)?;
         Some(Self {
             track_id: flight.track.id().to_string(),
             t_s,
             pos_m,
             bounces,
             noise_sigma_m: [0.0; 3],
-            axes,
+            recorded_noise_m,
+            path,
         })
     }
 
@@ -163,14 +108,10 @@ impl Replay {
         self.t_s.last().copied().unwrap_or(0.0)
     }
 
-    /// The spline's position and velocity at world time `t_s`.
+    /// The truth's position and velocity at world time `t_s` (the recording's
+    /// [`SmoothPath`]).
     pub fn at(&self, t_s: f64) -> (Vec3<f64>, Vec3<f64>) {
-        let [x, y, z] = [
-            self.axes[0].eval(t_s),
-            self.axes[1].eval(t_s),
-            self.axes[2].eval(t_s),
-        ];
-        (Vec3::new(x.0, y.0, z.0), Vec3::new(x.1, y.1, z.1))
+        self.path.at(t_s)
     }
 
     /// The scripted ball's state at `t_s` with `spin`.
@@ -271,9 +212,9 @@ impl ReplayRun {
     }
 
     /// One world step `(t0_s, t1_s]` of the script: `Some(state at t0_s)` when the physics
-    /// takes over in this step (a paddle touch of the spline's chord, or past the last
+    /// takes over in this step (a paddle touch of the smooth path's chord, or past the last
     /// frame); otherwise the sub-step positions go to `trace`, the recorded bounces to
-    /// `events`, and `ball` is placed on the spline at `t1_s`.
+    /// `events`, and `ball` is placed on the smooth path at `t1_s`.
     pub(crate) fn step(
         &mut self,
         t0_s: f64,
@@ -462,29 +403,4 @@ pub fn run_replay_trials(
     par_trials(replays, progress, |i, r| {
         run_replay_trial(setup, seed, i, r)
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_spline_passes_through_the_knots_and_is_c2() {
-        let t = [0.0, 0.008, 0.016, 0.030, 0.038];
-        let y = [1.0, 0.96, 0.90, 0.75, 0.70];
-        let s = Spline1::new(&t, &y);
-        for (ti, yi) in t.iter().zip(&y) {
-            assert!((s.eval(*ti).0 - yi).abs() < 1e-12);
-        }
-        // Natural ends, and the slope continuous at an interior knot.
-        assert_eq!(s.m[0], 0.0);
-        assert_eq!(s.m[4], 0.0);
-        let e = 1e-9;
-        let (a, b) = (s.eval(0.016 - e).1, s.eval(0.016 + e).1);
-        assert!((a - b).abs() < 1e-5, "{a} {b}");
-        // A straight line is reproduced with its slope.
-        let l = Spline1::new(&t, &t.map(|x| 2.0 - 3.0 * x));
-        let (v, d) = l.eval(0.021);
-        assert!((v - (2.0 - 0.063)).abs() < 1e-12 && (d + 3.0).abs() < 1e-9);
-    }
 }

@@ -254,8 +254,8 @@ impl World {
         self.pending.push(WorldEvent::Launch(launch));
     }
 
-    /// Puts a recorded flight into play now (`crate::replay`): the truth ball follows its
-    /// spline and the camera delivers its frames until the paddle touches the ball. The
+    /// Puts a recorded flight into play now (`crate::replay`): the truth ball follows its smooth
+    /// path and the camera delivers its frames until the paddle touches the ball. The
     /// world's clock must be at 0 (the replay's first frame).
     pub fn launch_replay(&mut self, replay: &Replay) -> Launch {
         let state = replay.state(0.0, Vec3::zeros());

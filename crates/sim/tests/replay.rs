@@ -17,16 +17,36 @@ fn replays() -> Vec<Replay> {
         .replays
 }
 
-/// Before the paddle touches it the truth ball is on the recording: at every recorded
-/// frame time the spline is the recorded point, the world's ball is on the spline at every
-/// step end, and the camera delivers the recorded points with their own times.
+/// Before the paddle touches it the truth ball is on the recording's smooth path: at every
+/// recorded frame time within the recording's noise of the point, the world's ball on the
+/// path at every step end, and the camera delivers the recorded points with their own times.
 #[test]
 fn the_truth_follows_the_recording_before_the_contact() {
     let replays = replays();
     assert_eq!(replays.len(), 100);
     let rp = &replays[3];
+    // The truth is the smooth path the frames measure: its residuals are the recording's
+    // noise (per axis, RMS within [0.5, 1.1] of the noise σ the local fits give), never a
+    // frame's jump (each within 5 σ).
+    let sigma = rp.recorded_noise_m;
+    let mut sq = pingpong_core::math::Vec3::<f64>::zeros();
     for (t, p) in rp.t_s.iter().zip(&rp.pos_m) {
-        assert!((rp.at(*t).0 - p).norm() < 1e-9, "{t}");
+        let r = rp.at(*t).0 - p;
+        for k in 0..3 {
+            assert!(
+                r[k].abs() < 5.0 * sigma[k],
+                "{t}: {r:?} against σ {sigma:?}"
+            );
+            sq[k] += r[k] * r[k];
+        }
+    }
+    let rms = (sq / rp.t_s.len() as f64).map(f64::sqrt);
+    eprintln!("residual rms {rms:?} m, recorded noise {sigma:?} m");
+    for k in 0..3 {
+        assert!(
+            rms[k] > 0.5 * sigma[k] && rms[k] < 1.1 * sigma[k],
+            "{rms:?} {sigma:?}"
+        );
     }
     let mut w = World::new(SimConfig::default(), 5).expect("world");
     w.launch_replay(rp);
@@ -61,8 +81,9 @@ fn the_truth_follows_the_recording_before_the_contact() {
     assert!(!w.replay_scripted());
 }
 
-/// The robot returns replayed real flights closed loop (12 flights; 9 returned when this
-/// was written, fuzzy strategy, seed 0).
+/// The robot returns replayed real flights closed loop (12 flights; fuzzy strategy, seed 0:
+/// 11 returned on the smoothed truth when this was written, 9 on the interpolating spline
+/// it replaced).
 #[test]
 fn replayed_flights_are_returned_closed_loop() {
     let setup = TrialSetup::new(SimConfig::default(), ControllerConfig::default()).expect("setup");
@@ -79,5 +100,5 @@ fn replayed_flights_are_returned_closed_loop() {
     }
     eprintln!("{hits} hits, {legal} legal of 12");
     assert!(hits >= 10, "{hits} hits");
-    assert!(legal >= 6, "{legal} legal returns of 12");
+    assert!(legal >= 9, "{legal} legal returns of 12");
 }

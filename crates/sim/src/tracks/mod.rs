@@ -12,6 +12,8 @@
 //! - [`split_flights`]: rally recordings cut at paddle contacts (reversals of vy), with the
 //!   table bounces (z minima) of each [`Flight`] and their sub-frame [`MeasuredBounce`];
 //! - [`track_stats`]: frame rate, gaps and the measurement noise from local quadratic fits;
+//! - [`SmoothPath`]: the smooth path a flight's noisy frames measure (a smoothing spline per
+//!   segment between bounces, its weight from the noise);
 //! - [`fit_table`]: the table plane (height and tilt) from the recorded bounces, and the
 //!   transform that puts the table top at z = 0 (the ball centre at a bounce at z = r).
 //!
@@ -32,6 +34,7 @@ mod csv_format;
 mod error;
 mod fit;
 mod json_format;
+mod smooth;
 mod split;
 mod stats;
 mod table_fit;
@@ -44,6 +47,7 @@ use pingpong_core::math::Vec3;
 pub use csv_format::{parse_csv, write_csv};
 pub use error::TrackError;
 pub use json_format::{JSON_FORMAT, JSON_VERSION, parse_json, write_json};
+pub use smooth::{MIN_SMOOTH_FRAMES, SmoothPath};
 pub use split::{
     Flight, MeasuredBounce, SplitOptions, SplitResult, apply_to_flights, crossing_z,
     measured_bounce, split_flights,
