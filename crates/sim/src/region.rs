@@ -85,7 +85,7 @@ pub fn derive_region(
         home: cfg.home,
     };
     let strategy = Strategy::Margin(MarginParams::default());
-    let reach = ExecutedReach { cfg };
+    let reach = ExecutedReach::new(cfg);
     let mut comps: [Vec<f64>; 6] = Default::default();
     for s in states {
         let Ok(c) = select_strike(

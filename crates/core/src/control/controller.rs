@@ -405,6 +405,7 @@ impl<T: Real> Controller<T> {
             event = Some(ControlEvent::Tracking);
         }
         let (select, robot) = self.selection_inputs(self.reference(now_us));
+        let reach = ExecutedReach::new(&self.cfg);
         let choice = select_strike(
             &self.cfg.strategy,
             &ball,
@@ -413,11 +414,15 @@ impl<T: Real> Controller<T> {
             &robot,
             &self.cfg.target,
             &select,
-            &ExecutedReach { cfg: &self.cfg },
+            &reach,
         );
         let planned = choice.and_then(|c| {
             let s = c.strike;
-            let refined = refine_strike(&self.cfg, &s)?;
+            // The reach check refined the strike it accepted last (the selected one).
+            let refined = match reach.refined(&s) {
+                Some(r) => r,
+                None => refine_strike(&self.cfg, &s)?,
+            };
             let (pose, v) = (refined.pose, refined.paddle.velocity);
             let input = StrikeInput::new(
                 robot.current,
@@ -683,7 +688,7 @@ impl<T: Real> Controller<T> {
             &robot,
             &self.cfg.target,
             &select,
-            &ExecutedReach { cfg: &self.cfg },
+            &ExecutedReach::new(&self.cfg),
         )?)
     }
 

@@ -542,3 +542,40 @@ fn prepositioning_stays_within_the_limits() {
     }
     assert!(moves >= 10, "pre-positioning moves: {moves}");
 }
+
+#[test]
+fn the_reach_check_keeps_the_refinement_of_the_selected_strike() {
+    use crate::control::refine::refine_strike;
+    use crate::strike::{Robot, Strike, select_strike};
+    let cfg = ControllerConfig::<f64>::default();
+    let ball = incoming()[150];
+    let robot = Robot {
+        limits: cfg.limits,
+        current: cfg.home.map(|pos| AxisState {
+            pos,
+            vel: 0.0,
+            acc: 0.0,
+        }),
+        home: cfg.home,
+    };
+    let reach = ExecutedReach::new(&cfg);
+    let c = select_strike(
+        &cfg.strategy,
+        &ball,
+        0.0,
+        &cfg.model,
+        &robot,
+        &cfg.target,
+        &cfg.select,
+        &reach,
+    )
+    .expect("a strike");
+    let fresh = refine_strike(&cfg, &c.strike).expect("refined");
+    assert_eq!(reach.refined(&c.strike), Some(fresh));
+    let other = Strike {
+        time_left_s: c.strike.time_left_s + 1e-3,
+        ..c.strike
+    };
+    assert!(reach.refined(&other).is_none());
+    assert!(ExecutedReach::new(&cfg).refined(&c.strike).is_none());
+}

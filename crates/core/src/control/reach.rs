@@ -8,12 +8,16 @@
 //!   bindings, the benches).
 //! - [`ExecutedReach`]: the planner's check on the pose the controller executes: the strike
 //!   refined ([`refine_strike`]: the ball's spin, the paddle centre `paddle_offset_m` behind
-//!   the ball along the normal), home and follow-through of the controller's plan.
+//!   the ball along the normal), home and follow-through of the controller's plan. It keeps
+//!   the refinement of the last strike it accepted ([`ExecutedReach::refined`]), so the
+//!   controller plans the selected strike without refining it a second time.
 //! - [`plan_refusal`]: the planner's refusal as a [`StrikeError`], the one mapping (the
 //!   reach check and the controller's own plan).
 
+use core::cell::Cell;
+
 use super::config::ControllerConfig;
-use super::refine::refine_strike;
+use super::refine::{RefinedStrike, refine_strike};
 use crate::math::Real;
 use crate::plan::{PlanError, StrikeInput, check_strike};
 use crate::strike::{Reach, Robot, Strike, StrikeError};
@@ -48,11 +52,31 @@ impl<T: Real> Reach<T> for PoseReach {
 }
 
 /// The planner's check on the pose the controller executes (see the module docs).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct ExecutedReach<'a, T: Real> {
     /// The controller's configuration: racket, model, target, offset, home,
     /// follow-through, limits.
-    pub cfg: &'a ControllerConfig<T>,
+    cfg: &'a ControllerConfig<T>,
+    /// The last strike that passed the check and its refinement.
+    accepted: Cell<Option<(Strike<T>, RefinedStrike<T>)>>,
+}
+
+impl<'a, T: Real> ExecutedReach<'a, T> {
+    /// The check with the controller's configuration `cfg`.
+    pub fn new(cfg: &'a ControllerConfig<T>) -> Self {
+        Self {
+            cfg,
+            accepted: Cell::new(None),
+        }
+    }
+
+    /// The refinement of `s` ([`refine_strike`] with this configuration) when `s` is the
+    /// last strike this check accepted (bit for bit the same strike), else `None`.
+    pub fn refined(&self, s: &Strike<T>) -> Option<RefinedStrike<T>> {
+        self.accepted
+            .get()
+            .and_then(|(a, r)| (a == *s).then_some(r))
+    }
 }
 
 impl<T: Real> Reach<T> for ExecutedReach<'_, T> {
@@ -67,6 +91,8 @@ impl<T: Real> Reach<T> for ExecutedReach<'_, T> {
         )
         .with_home(self.cfg.home)
         .with_follow_through_s(self.cfg.follow_through_s);
-        check_strike(&input, &self.cfg.limits).map_err(plan_refusal)
+        check_strike(&input, &self.cfg.limits).map_err(plan_refusal)?;
+        self.accepted.set(Some((*s, refined)));
+        Ok(())
     }
 }
