@@ -7,8 +7,8 @@
 //! - [`drive_config`] builds the core's [`DriveConfig`] from the world's [`SimConfig`] — the
 //!   one place the hardware is described — so that both sides count the same steps: a
 //!   stepper's [`AxisScaling`] is "one step per `units_per_step`", inverted when the sim's
-//!   `direction` is −1; a servo's command lead is the drive's transport delay plus its
-//!   velocity-loop time constant, its limits the controller's;
+//!   `direction` is −1; a servo's transport delay and velocity-loop time constant are
+//!   the drive's (the feed-forward inverts them), its limits the controller's;
 //! - [`axis_commands`] maps the outputs onto [`AxisCommands`]: `Steps(n)` →
 //!   `StepperSteps(n)`, a velocity → `ServoVelocity(v)`;
 //! - [`check_limits`] refuses a controller whose axis limits are not inside the world's
@@ -104,7 +104,8 @@ pub fn drive_config(
                     SERVO_ACCEL_FACTOR * lim.acc_max,
                     AxisScaling::from_steps_per_unit(SERVO_COUNTS_PER_UNIT),
                 ),
-                lead_s: f64::from(s.delay_steps) * dt_s + s.time_constant_s,
+                delay_s: f64::from(s.delay_steps) * dt_s,
+                time_constant_s: s.time_constant_s,
             }),
         }
     });
@@ -163,10 +164,8 @@ mod tests {
                     }
                 }
                 (Drive::Servo(w), AxisDriveConfig::Servo(c)) => {
-                    assert!(
-                        (c.lead_s - (0.001 * f64::from(w.delay_steps) + w.time_constant_s)).abs()
-                            < 1e-12
-                    );
+                    assert!((c.delay_s - 0.001 * f64::from(w.delay_steps)).abs() < 1e-12);
+                    assert_eq!(c.time_constant_s, w.time_constant_s);
                 }
                 _ => panic!("drive kinds differ on {a:?}"),
             }

@@ -19,7 +19,8 @@ fn servo() -> AxisDriveSpec {
         gear_ratio: 1.0,
         units_per_rev: 1e-6,
         invert: false,
-        lead_s: 0.004,
+        delay_s: 0.001,
+        time_constant_s: 0.003,
     })
 }
 

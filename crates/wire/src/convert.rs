@@ -185,7 +185,8 @@ pub fn drive_spec<T: Real>(cfg: &DriveConfig<T>) -> [AxisDriveSpec; crate::AXES]
             gear_ratio: wire(s.servo.scaling.gear_ratio),
             units_per_rev: wire(s.servo.scaling.units_per_rev),
             invert: s.servo.scaling.invert,
-            lead_s: wire(s.lead_s),
+            delay_s: wire(s.delay_s),
+            time_constant_s: wire(s.time_constant_s),
         }),
     })
 }
@@ -235,7 +236,8 @@ pub fn drive_config<T: Real>(
                         s.invert,
                     ),
                 },
-                lead_s: core(s.lead_s),
+                delay_s: core(s.delay_s),
+                time_constant_s: core(s.time_constant_s),
             }),
         }),
         period_us,

@@ -86,8 +86,10 @@ pub struct ServoSpec {
     pub units_per_rev: f32,
     /// See [`StepperSpec::invert`].
     pub invert: bool,
-    /// Feed-forward lead, s.
-    pub lead_s: f32,
+    /// The drive's transport delay, s.
+    pub delay_s: f32,
+    /// The drive's velocity-loop time constant, s.
+    pub time_constant_s: f32,
 }
 
 /// How one axis is driven.
@@ -373,7 +375,8 @@ impl Message {
                                 s.max_accel,
                                 s.gear_ratio,
                                 s.units_per_rev,
-                                s.lead_s,
+                                s.delay_s,
+                                s.time_constant_s,
                             ],
                             "servo parameters",
                         )?,

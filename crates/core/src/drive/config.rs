@@ -20,9 +20,13 @@ pub struct StepperAxisConfig<T: Real> {
 pub struct ServoAxisConfig<T: Real> {
     /// Gain, clamps and limits of the velocity command; its `rate_hz` must be the tick rate.
     pub servo: ServoConfig<T>,
-    /// How far ahead of the tick the feed-forward samples the plan, s: the drive's command
-    /// delay plus its velocity-loop time constant (0: plain feed-forward).
-    pub lead_s: T,
+    /// The drive's transport delay, s: a tick's command acts from `now + delay_s` for one
+    /// period (the motion card's cycle).
+    pub delay_s: T,
+    /// Time constant τ of the drive's velocity loop (a first-order lag), s; 0: the drive
+    /// follows its command at once. With both 0 the feed-forward is the plan's velocity over
+    /// the coming period.
+    pub time_constant_s: T,
 }
 
 /// How one axis is driven.
@@ -70,8 +74,14 @@ impl<T: Real> DriveConfig<T> {
                             "servo rate_hz must be the tick rate (1e6 / period_us)",
                         ));
                     }
-                    if !(s.lead_s.is_finite() && s.lead_s >= T::zero() && s.lead_s <= T::one()) {
-                        return Err(DriveError::Config("servo lead_s must be in [0, 1] s"));
+                    let in_unit = |x: T| x.is_finite() && x >= T::zero() && x <= T::one();
+                    if !in_unit(s.delay_s) {
+                        return Err(DriveError::Config("servo delay_s must be in [0, 1] s"));
+                    }
+                    if !in_unit(s.time_constant_s) {
+                        return Err(DriveError::Config(
+                            "servo time_constant_s must be in [0, 1] s",
+                        ));
                     }
                 }
             }

@@ -72,7 +72,8 @@ struct StepperState<T: Real> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct ServoState<T: Real> {
     axis: ServoAxis<T>,
-    lead_s: T,
+    delay_s: T,
+    time_constant_s: T,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -124,7 +125,8 @@ impl<T: Real> AxisDrivers<T> {
                 }),
                 AxisDriveConfig::Servo(s) => Driver::Servo(ServoState {
                     axis: ServoAxis::new(s.servo)?,
-                    lead_s: s.lead_s,
+                    delay_s: s.delay_s,
+                    time_constant_s: s.time_constant_s,
                 }),
             };
         }
@@ -242,12 +244,22 @@ impl<T: Real> AxisDrivers<T> {
                 Driver::Servo(s) => {
                     let t = plan_time(now_us, self.plan_t0_us);
                     let cmd = if following {
+                        // The command acts over w = [t + d, t + d + T]. The inverse of the
+                        // drive's lag τ dv/dt = u − v, backward differences over periods:
+                        // u = v̄_w + τ (v̄_w − v̄_{w−T}) / T, v̄ the plan's mean velocity
+                        // (`servo_feed_forward`).
                         let now = traj.at_time(t).pos;
-                        let lead = traj.at_time(t + s.lead_s).pos;
-                        let next = traj.at_time(t + s.lead_s + period_s).pos;
-                        // err = lead − (m + lead − now) = now − m: the correction closes on
-                        // the plan's position now, the feed-forward is the lead's.
-                        s.axis.update(t, lead, next, m + (lead - now))
+                        let w0 = t + s.delay_s;
+                        let start = traj.at_time(w0).pos;
+                        let next = servo_feed_forward(
+                            traj.at_time(w0 - period_s).pos,
+                            start,
+                            traj.at_time(w0 + period_s).pos,
+                            s.time_constant_s / period_s,
+                        );
+                        // err = start − (m + start − now) = now − m: the correction closes
+                        // on the plan's position now.
+                        s.axis.update(t, start, next, m + (start - now))
                     } else {
                         s.axis.update(t, hold, hold, m)
                     };
@@ -263,6 +275,19 @@ impl<T: Real> AxisDrivers<T> {
         }
         Ok(out)
     }
+}
+
+/// The servo's feed-forward as the end point `start + u T` of its command period, from the
+/// plan's positions one period before the period (`before`), at its start and at its end:
+/// `u = v̄ + (τ/T)(v̄ − v̄₋)`, v̄ = (end − start)/T and v̄₋ = (start − before)/T the plan's mean
+/// velocities over the period and the one before. This inverts a velocity loop
+/// `τ dv/dt = u − v` discretised backward over the period (exact, while the command is not
+/// rate-limited, for the simulator's implicit motor, whose mean velocity over the period is
+/// then v̄), so the axis leaves an acceleration with the plan's velocity; a feed-forward sampled τ ahead is the same on a
+/// constant acceleration but lags by ≈ a τ / e where the acceleration stops (at a strike's
+/// hit: `docs/control.md`).
+fn servo_feed_forward<T: Real>(before: T, start: T, end: T, tau_over_period: T) -> T {
+    end + (end - start - (start - before)) * tau_over_period
 }
 
 /// Plan time (s) of tick time `now_us` for a plan whose time 0 is `t0_us` (negative before

@@ -19,7 +19,8 @@ fn config() -> DriveConfig<f64> {
                 1.5 * l.acc_max,
                 AxisScaling::from_steps_per_unit(1e6),
             ),
-            lead_s: 0.005,
+            delay_s: 0.001,
+            time_constant_s: 0.004,
         })
     };
     let stepper = |scaling| {
@@ -136,50 +137,90 @@ fn stepper_counts_follow_the_plan_across_plans() {
     }
 }
 
-/// A servo axis modelled as the drive (delay 1 tick, first-order lag 4 ms) tracks the
-/// plan with the lead, and the correction removes an initial offset.
-#[test]
-fn servo_with_lead_tracks_a_lagging_drive() {
-    let cfg = config();
+/// The drive of `servo_feed_forward_tracks_a_lagging_drive`: a transport delay of one tick
+/// and a first-order velocity loop of 4 ms, its step over dt exact (`Exact`) or backward
+/// Euler (`Backward`: the simulator's implicit motor).
+#[derive(Clone, Copy, Debug)]
+enum Lag {
+    Exact,
+    Backward,
+}
+
+/// Drives X and Y of [`strike_plan`] through the model drive `lag` with the drivers'
+/// `delay_s`, `time_constant_s`. Returns the worst position error (m) and the worst error of
+/// the axis's mean velocity over the tick before and the tick after the hit against the
+/// plan's over the same tick (m/s): what the ball meets.
+fn track_through(lag: Lag, delay_s: f64, time_constant_s: f64) -> (f64, f64) {
+    let mut cfg = config();
+    for a in &mut cfg.axes {
+        if let AxisDriveConfig::Servo(s) = a {
+            s.delay_s = delay_s;
+            s.time_constant_s = time_constant_s;
+        }
+    }
     let home = crate::plan::DEFAULT_HOME;
-    let t0 = 0u64;
     let plan = strike_plan(rest(home));
-    let run = |lead: f64| {
-        let mut c = cfg;
-        for a in &mut c.axes {
-            if let AxisDriveConfig::Servo(s) = a {
-                s.lead_s = lead;
+    let hit_us = (plan.t_hit_s() * 1e6).round() as u64;
+    let mut d = AxisDrivers::new(cfg, home, 0).expect("valid");
+    let (tau, dt): (f64, f64) = (0.004, 0.001);
+    let mut pos = home;
+    let mut vel = [0.0; AXES];
+    let mut queue = [0.0; AXES];
+    let (mut worst_pos, mut worst_vel) = (0.0f64, 0.0f64);
+    for k in 0..1200u64 {
+        let now = k * 1000;
+        let out = d.update(1, &plan, 0, now, &pos).expect("update");
+        let applied = queue;
+        let before = pos;
+        for i in [0usize, 1] {
+            queue[i] = out[i].velocity().expect("servo");
+            let u = applied[i];
+            match lag {
+                Lag::Exact => {
+                    let a = (-dt / tau).exp();
+                    pos[i] += u * dt + (vel[i] - u) * tau * (1.0 - a);
+                    vel[i] = u + (vel[i] - u) * a;
+                }
+                Lag::Backward => {
+                    vel[i] = (vel[i] + u * dt / tau) / (1.0 + dt / tau);
+                    pos[i] += vel[i] * dt;
+                }
             }
         }
-        let mut d = AxisDrivers::new(c, home, t0).expect("valid");
-        let (tau, dt): (f64, f64) = (0.004, 0.001);
-        let mut pos = home;
-        let mut vel = [0.0; AXES];
-        let mut queue = [[0.0; AXES]; 1];
-        let mut worst = 0.0f64;
-        for k in 0..1200u64 {
-            let now = t0 + k * 1000;
-            let out = d.update(1, &plan, t0, now, &pos).expect("update");
-            let applied = queue[0];
-            for i in [0usize, 1] {
-                queue[0][i] = out[i].velocity().expect("servo");
-                // Exact first-order step response over dt.
-                let a = (-dt / tau).exp();
-                let v1 = applied[i] + (vel[i] - applied[i]) * a;
-                pos[i] += applied[i] * dt + (vel[i] - applied[i]) * tau * (1.0 - a);
-                vel[i] = v1;
-            }
-            let r = plan.at_time((now + 1000) as f64 * 1e-6);
-            for i in [0usize, 1] {
-                worst = worst.max((r[i].pos - pos[i]).abs());
+        let (r0, r1) = (
+            plan.at_time(now as f64 * 1e-6),
+            plan.at_time((now + 1000) as f64 * 1e-6),
+        );
+        for i in [0usize, 1] {
+            worst_pos = worst_pos.max((r1[i].pos - pos[i]).abs());
+            if now + 1000 == hit_us || now == hit_us {
+                let planned = (r1[i].pos - r0[i].pos) / dt;
+                worst_vel = worst_vel.max(((pos[i] - before[i]) / dt - planned).abs());
             }
         }
-        worst
-    };
-    let with = run(0.005);
-    let without = run(0.0);
-    assert!(with < 2e-3, "with lead: {with}");
-    assert!(without > 3.0 * with, "lead {with} vs none {without}");
+    }
+    (worst_pos, worst_vel)
+}
+
+/// The servo's feed-forward ([`servo_feed_forward`]) makes a lagging drive (delay 1 tick,
+/// first-order lag 4 ms) track the plan, and meet the ball at the hit, where the run-up's
+/// acceleration ends, with the plan's velocity; the plain feed-forward lags in position, the
+/// plan's velocity sampled d + τ ahead in velocity at the hit. The correction removes an
+/// initial offset.
+#[test]
+fn servo_feed_forward_tracks_a_lagging_drive() {
+    for lag in [Lag::Exact, Lag::Backward] {
+        let (pos, vel) = track_through(lag, 0.001, 0.004);
+        let (plain_pos, _) = track_through(lag, 0.0, 0.0);
+        let (ahead_pos, ahead_vel) = track_through(lag, 0.005, 0.0);
+        assert!(pos < 2e-3, "{lag:?}: position {pos}");
+        assert!(plain_pos > 2.0 * pos, "{lag:?}: {pos} vs plain {plain_pos}");
+        assert!(ahead_pos < 2e-3, "{lag:?}: sampled ahead {ahead_pos}");
+        // Measured: 4.5 / 3.5 mm/s (exact / backward; the command's rate limit, 1.5 a_max
+        // here, spreads the step of τ·a where the acceleration ends), 29 / 32 sampled ahead.
+        assert!(vel < 5e-3, "{lag:?}: velocity at the hit {vel}");
+        assert!(ahead_vel > 2e-2, "{lag:?}: sampled ahead {ahead_vel}");
+    }
 }
 
 #[test]
@@ -228,11 +269,13 @@ fn f32_drivers_follow_the_plan() {
         axes: [
             AxisDriveConfig::Servo(ServoAxisConfig {
                 servo: ServoConfig::new(3.5, 30.0, AxisScaling::from_steps_per_unit(1e5)),
-                lead_s: 0.005,
+                delay_s: 0.001,
+                time_constant_s: 0.004,
             }),
             AxisDriveConfig::Servo(ServoAxisConfig {
                 servo: ServoConfig::new(4.0, 30.0, AxisScaling::from_steps_per_unit(1e5)),
-                lead_s: 0.005,
+                delay_s: 0.001,
+                time_constant_s: 0.004,
             }),
             AxisDriveConfig::Stepper(StepperAxisConfig {
                 scaling: AxisScaling::linear(200, 8, 1.0, 0.04),

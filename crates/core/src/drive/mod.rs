@@ -18,11 +18,17 @@
 //!   ([`AxisDrivers::update_with`]) with absolute timer ticks, for a step queue;
 //! - **servo axis**: [`ServoAxis`] gives the velocity command of the coming tick from the
 //!   plan and the measured position — feed-forward plus a bounded proportional correction —
-//!   with the feed-forward taken `lead_s` ahead: a velocity-mode drive that applies a
-//!   command after a transport delay `d` and follows it with a first-order lag `τ` tracks
-//!   the plan when it is commanded the plan's velocity at `t + d + τ`. The correction is
-//!   still closed on the plan's position *now* (the measurement is shifted by the lead's
-//!   displacement before [`ServoAxis::update`]).
+//!   with the feed-forward the inverse of the drive's dynamics: a velocity-mode drive that
+//!   applies a command after a transport delay `d` (`delay_s`) and follows it with a
+//!   first-order lag `τ` (`time_constant_s`) is commanded, over the period `[t + d, t + d + T]`
+//!   in which the command acts, the plan's mean velocity there plus τ times its change from
+//!   the period before, over T (the backward-difference inverse of `τ dv/dt = u − v`). It
+//!   tracks a constant acceleration as the plan's velocity at `t + d + τ` does, and also
+//!   leaves an acceleration with the plan's velocity, where the `t + d + τ` sample lags by
+//!   ≈ a τ / e (4 mm/s per m/s² at τ = 4 ms: the paddle came 34 mm/s slow to the ball at the
+//!   end of a strike's run-up, `docs/control.md`). The correction is still closed on the
+//!   plan's position *now* (the measurement is shifted by the displacement to the period's
+//!   start before [`ServoAxis::update`]).
 //!
 //! Why a generator per window: [`StepGenerator`] borrows the trajectory it runs over, and a
 //! driver that owns its plan copy cannot hold a generator borrowing it across ticks. A window
