@@ -3,7 +3,7 @@
 //! joint limits, the reach check) and the refusal that got furthest.
 
 use super::candidates::Candidate;
-use super::error::StrikeError;
+use super::error::{StrikeError, check_finite, check_finite3};
 use super::outgoing::{ShotPhysics, ShotRequest, outgoing_velocity_exact, outgoing_velocity_paper};
 use super::racket::{PaddleState, racket_for};
 use super::region::{RegionPenalty, RegionScore};
@@ -313,5 +313,128 @@ pub struct BoundOnly;
 impl<T: Real> Reach<T> for BoundOnly {
     fn reach(&self, _: &Strike<T>, _: &Robot<T>) -> Result<(), StrikeError> {
         Ok(())
+    }
+}
+
+/// One strike point checked as every strategy checks its points ([`Ctx`]): the time left,
+/// the travel box and the per-axis time bound from the robot's current state, the desired
+/// outgoing velocity (the exact solver falls back to the paper's method only when it does not
+/// converge and `params.fallback_to_paper` is set), the racket inverse and the paddle's
+/// limits, the wrist's time bound, and `reach` last (unless `params.reach` is
+/// [`ReachCheck::Bound`]). For a caller that knows the ball at the strike: the simulator's
+/// reachability oracle, on the truth ball, with the controller's reach check.
+///
+/// Errors: [`StrikeError::InvalidInput`] for bad inputs (as [`super::evaluate_strike`]), else
+/// the point's refusal.
+// The point, the robot, the target, the parameters and the reach check are independent
+// inputs, as for `select_strike`.
+#[allow(clippy::too_many_arguments)]
+pub fn check_strike_point<T: Real>(
+    point: &Candidate<T>,
+    t_now: T,
+    model: &BallModel<T>,
+    robot: &Robot<T>,
+    target: &LandingTarget<T>,
+    params: &SelectParams<T>,
+    reach: &dyn Reach<T>,
+) -> Result<Strike<T>, StrikeError> {
+    params.validate()?;
+    robot.validate()?;
+    target.validate(&model.table)?;
+    check_finite(t_now, "t_now is NaN or infinite")?;
+    check_finite(point.t_s, "strike time is NaN or infinite")?;
+    check_finite3(&point.state.pos, "ball position is NaN or infinite")?;
+    check_finite3(&point.state.vel, "ball velocity is NaN or infinite")?;
+    check_finite3(&point.state.spin, "ball spin is NaN or infinite")?;
+    let ctx = Ctx {
+        t_now,
+        model,
+        robot,
+        target,
+        params,
+        physics: ShotPhysics::from_ball(&model.ball),
+        penalty: RegionPenalty::default(),
+        reach,
+    };
+    let s = ctx
+        .check_full(point, StrikeSource::Crossing, None)
+        .map_err(|r| r.err)?;
+    ctx.check_planner(&s).map_err(|r| r.err)?;
+    Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ball::BallState;
+    use crate::control::PoseReach;
+    use crate::math::Vec2;
+    use crate::strike::{Strategy, evaluate_strike};
+
+    /// The point a strategy chose passes [`check_strike_point`] with the same strike (but
+    /// its source); the same point is refused once its time has passed, with the robot's
+    /// travel too narrow for it, and for bad input.
+    #[test]
+    fn a_chosen_point_checks_as_the_strategy_checked_it() {
+        let model = BallModel::<f64>::default();
+        let robot = Robot::at_home(GantryLimits::default());
+        let target = LandingTarget::new(Vec2::new(0.0, 0.9), 5.0);
+        let params = SelectParams::default();
+        let ball = BallState::new(
+            Vec3::new(0.1, 1.3, 0.3),
+            Vec3::new(-0.2, -4.0, 2.0),
+            Vec3::new(-30.0, 4.0, 8.0),
+        );
+        let chosen = evaluate_strike(
+            &Strategy::fixed_height(),
+            &ball,
+            0.0,
+            &model,
+            &robot,
+            &target,
+            &params,
+            &PoseReach,
+        )
+        .expect("evaluable")
+        .strike
+        .expect("a strike");
+        let point = Candidate {
+            t_s: chosen.t_s,
+            along_m: chosen.along_m,
+            state: chosen.ball,
+            dwell_left_s: 0.0,
+        };
+        let check = |p: &Candidate<f64>, t_now: f64, robot: &Robot<f64>| {
+            check_strike_point(p, t_now, &model, robot, &target, &params, &PoseReach)
+        };
+        let s = check(&point, 0.0, &robot).expect("feasible");
+        assert_eq!(s.source, StrikeSource::Crossing);
+        assert_eq!(
+            s,
+            Strike {
+                source: s.source,
+                ..chosen
+            }
+        );
+        assert_eq!(
+            check(&point, chosen.t_s, &robot),
+            Err(StrikeError::Infeasible("the strike time has passed"))
+        );
+        let mut narrow = robot;
+        narrow.limits.axes[2].max = 0.21;
+        narrow.current[2].pos = 0.205;
+        narrow.home[2] = 0.205;
+        assert_eq!(
+            check(&point, 0.0, &narrow),
+            Err(StrikeError::Infeasible(
+                "strike point outside the travel box"
+            ))
+        );
+        let mut bad = point;
+        bad.state.vel.x = f64::NAN;
+        assert!(matches!(
+            check(&bad, 0.0, &robot),
+            Err(StrikeError::InvalidInput(_))
+        ));
     }
 }

@@ -34,7 +34,9 @@ pub use candidates::{
 // name them.
 pub use crate::predict::{BounceFound, BounceSearch, PathEnd, RobotBounce};
 pub use error::StrikeError;
-pub use feasibility::{BoundOnly, Reach, check_paddle_limits, min_time_from_state};
+pub use feasibility::{
+    BoundOnly, Reach, check_paddle_limits, check_strike_point, min_time_from_state,
+};
 pub use fuzzy::{fuzzy_decide, fuzzy_decide_fixed};
 pub use margin::{MarginParams, MarginScore};
 pub use outgoing::{

@@ -21,13 +21,16 @@
 //! the paddle. The ball is **reachable** when, after its bounce on the robot's half and
 //! before it touches anything else, its centre passes through the workspace box (frame M:
 //! X −0.8…0.8, Y 0…1.5, Z 0.2…0.4 m — the controller's travel of X, Y, Z) at some time `t`
-//! (sampled every [`Oracle::step_s`]) at which a full strike is feasible: the desired
-//! outgoing velocity to the controller's landing target (the core's exact solver, nominal
-//! model), the paddle state that the controller's racket model needs for it ([`racket_for`]:
-//! wrist angles, paddle velocity), and [`plan_strike`] from home at rest, starting
-//! [`Oracle::reaction_s`] after the launch (the camera's latency and a few frames), to that
-//! pose and velocity at `t`, within the controller's limits. It is reported, never used by the
-//! robot. [`OracleRecord::in_box`] keeps the plain geometric test.
+//! (sampled every [`Oracle::step_s`]) at which a full strike is feasible, checked as the
+//! strategies check their points and with the controller's reach check
+//! ([`check_strike_point`](pingpong_core::strike::check_strike_point) with
+//! [`ExecutedReach`](pingpong_core::control::ExecutedReach)): from home at rest,
+//! [`Oracle::reaction_s`] after the launch (the camera's latency and a few frames), the time
+//! bound, the desired outgoing velocity to the controller's landing target (the exact solver,
+//! nominal model, the paper's method only when it does not converge), the racket inverse and
+//! the paddle's limits, and the planner on the pose the controller executes (refined for the
+//! true ball's spin, offset by the paddle's thickness, home and follow-through). It is
+//! reported, never used by the robot. [`OracleRecord::in_box`] keeps the plain geometric test.
 //!
 //! # Records and summary
 //! [`TrialRecord`] (serde) per trial; [`Summary`] over a set of trials ([`summarise`]).
@@ -41,8 +44,6 @@
 //! [`World`]: crate::world::World
 //! [`Controller`]: pingpong_core::control::Controller
 //! [`AxisDrivers`]: pingpong_core::drive::AxisDrivers
-//! [`racket_for`]: pingpong_core::strike::racket_for
-//! [`plan_strike`]: pingpong_core::plan::plan_strike
 
 mod batch;
 mod oracle;

@@ -4,14 +4,11 @@
 use serde::Serialize;
 
 use pingpong_core::ball::BallState;
+use pingpong_core::control::ExecutedReach;
 use pingpong_core::frames::table_y_to_robot;
 use pingpong_core::math::Vec3;
 use pingpong_core::motion::AxisState;
-use pingpong_core::plan::{StrikeInput, plan_strike};
-use pingpong_core::strike::{
-    OutgoingMethod, ShotPhysics, ShotRequest, outgoing_velocity_exact, outgoing_velocity_paper,
-    racket_for,
-};
+use pingpong_core::strike::{Candidate, ReachCheck, Robot, SelectParams, check_strike_point};
 
 use super::TrialSetup;
 use crate::truth_ball::{BallEventKind, TruthBall, TruthPhysics};
@@ -119,12 +116,25 @@ pub fn reachability_of(setup: &TrialSetup, ball: &mut dyn OracleBall) -> OracleR
         first_feasible_s: None,
         reason: "no bounce on the robot's half",
     };
-    let shot = ShotPhysics::from_ball(&cfg.model.ball);
-    let rest = cfg.home.map(|pos| AxisState {
-        pos,
-        vel: 0.0,
-        acc: 0.0,
-    });
+    // The robot at rest at home; a point is checked as the strategies check theirs, with the
+    // controller's reach check (the executed pose: refined for the ball's spin, offset by
+    // the paddle's thickness, the controller's home and follow-through).
+    let robot = Robot {
+        limits: *lim,
+        current: cfg.home.map(|pos| AxisState {
+            pos,
+            vel: 0.0,
+            acc: 0.0,
+        }),
+        home: cfg.home,
+    };
+    let reach = ExecutedReach::new(cfg);
+    // The planner always has the last word here, whatever the strategies are told.
+    let select = SelectParams {
+        reach: ReachCheck::BoundThenPlanner,
+        ..cfg.select
+    };
+    let mut touch_y = None;
     let steps = (3.0 / dt) as usize;
     let mut t = 0.0;
     'flight: for _ in 0..steps {
@@ -140,6 +150,7 @@ pub fn reachability_of(setup: &TrialSetup, ball: &mut dyn OracleBall) -> OracleR
                         break 'flight;
                     }
                     rec.own_bounce = true;
+                    touch_y = Some(e.state.pos.y);
                 }
                 k if k.is_terminal() => break 'flight,
                 _ => {}
@@ -165,31 +176,26 @@ pub fn reachability_of(setup: &TrialSetup, ball: &mut dyn OracleBall) -> OracleR
         if rec.first_feasible_s.is_some() {
             continue;
         }
-        let left = t - setup.oracle.reaction_s;
-        if left <= 0.0 {
+        let t_now = setup.oracle.reaction_s;
+        if t <= t_now {
             continue;
         }
-        let req = ShotRequest::new(b.pos, cfg.target.point_xy_m, cfg.target.speed_xy_mps);
-        let v_out = match cfg.select.outgoing {
-            OutgoingMethod::Exact => outgoing_velocity_exact(&req, &shot, cfg.select.exact)
-                .map(|s| s.velocity)
-                .or_else(|_| {
-                    outgoing_velocity_paper(&req, &shot, cfg.select.paper).map(|s| s.velocity)
-                }),
-            OutgoingMethod::Paper => {
-                outgoing_velocity_paper(&req, &shot, cfg.select.paper).map(|s| s.velocity)
-            }
+        let point = Candidate {
+            t_s: t,
+            along_m: touch_y.map_or(0.0, |y| y - b.pos.y),
+            state: b,
+            dwell_left_s: 0.0,
         };
-        let Ok(v_out) = v_out else { continue };
-        let Ok(paddle) = racket_for(&b.vel, &v_out, &cfg.select.racket) else {
-            continue;
-        };
-        let v = paddle.velocity;
-        let pose = [m[0], m[1], m[2], paddle.yaw_rad, paddle.pitch_rad];
-        let input = StrikeInput::new(rest, pose, [v.x, v.y, v.z, 0.0, 0.0], left)
-            .with_home(cfg.home)
-            .with_follow_through_s(cfg.follow_through_s);
-        if plan_strike(&input, lim).is_ok() {
+        let checked = check_strike_point(
+            &point,
+            t_now,
+            &cfg.model,
+            &robot,
+            &cfg.target,
+            &select,
+            &reach,
+        );
+        if checked.is_ok() {
             rec.first_feasible_s = Some(t);
             rec.reachable = true;
         }
