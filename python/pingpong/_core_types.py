@@ -8,7 +8,7 @@ arrays are lists; tables built as numpy arrays are arrays.
 
 from __future__ import annotations
 
-from typing import Literal, TypedDict
+from typing import Any, Literal, TypedDict
 
 import numpy as np
 import numpy.typing as npt
@@ -396,13 +396,18 @@ class DemoSectionDict(TypedDict):
 
 class RunConfigDict(TypedDict):
     """``parse_config``: every section, missing keys at their defaults. ``[estimator]`` (the
-    core's ``EstimatorParams``) and ``[randomise]`` pass through by name: a key added in
-    Rust reaches Python unchanged."""
+    core's ``EstimatorParams``), ``[randomise]``, ``[ball]``, ``[paddle]``, ``[gantry]`` and
+    ``[referee]`` pass through by name (nested tables as dicts): a key added in Rust reaches
+    Python unchanged."""
 
     sim: SimSectionDict
     vision: VisionSectionDict
     estimator: dict[str, float | bool]
     randomise: dict[str, float | bool]
+    ball: dict[str, Any]
+    paddle: dict[str, Any]
+    gantry: dict[str, Any]
+    referee: dict[str, Any]
     strategy: StrategySectionDict
     demo: DemoSectionDict
 

@@ -1,6 +1,6 @@
 """The TOML configuration of ``python -m pingpong demo|trials --config FILE`` (``docs/config.md``).
 
-Six sections, every key optional (missing keys keep the defaults of the simulated world and the
+Ten sections, every key optional (missing keys keep the defaults of the simulated world and the
 controller)::
 
     [sim]
@@ -18,6 +18,10 @@ controller)::
 
     [estimator]         # every field of the core's EstimatorParams
     [randomise]         # the per-trial physics draws: enabled, scale, the widths
+    [ball]              # the truth ball's nominal physics; controller_model (the controller's ball model)
+    [paddle]            # the world's paddle; [paddle.rubber]
+    [gantry]            # home; [gantry.x] ... [gantry.p]: travel, speed, acceleration, [gantry.x.drive]
+    [referee]           # target_m (the controller aims at it), max_stroke_s
 
     [strategy]
     name = "fuzzy"      # fuzzy | margin | fixed-height | virtual-plane
@@ -31,8 +35,9 @@ controller)::
 wrong types and out-of-range values raise ``ValueError`` naming the key (``vision.noise_mm``).
 The text is parsed and validated by the Rust side (``pingpong._core.parse_config``, serde over
 ``crates/sim/src/run_config.rs``): the same parser and checks as ``pingpong-sim --config FILE``;
-the dataclasses here are the typed view (``[estimator]`` and ``[randomise]`` as read-only
-mappings of their keys, so that a key added in Rust needs nothing here).
+the dataclasses here are the typed view (``[estimator]``, ``[randomise]``, ``[ball]``,
+``[paddle]``, ``[gantry]`` and ``[referee]`` as read-only mappings of their keys, nested tables
+as nested mappings and arrays as tuples, so that a key added in Rust needs nothing here).
 """
 
 from __future__ import annotations
@@ -116,7 +121,17 @@ class VisionSection:
 
 
 def _frozen(d: Mapping[str, Any]) -> Mapping[str, Any]:
-    return MappingProxyType(dict(d))
+    """A read-only copy: tables as read-only mappings, arrays as tuples, all the way down."""
+
+    def freeze(v: Any) -> Any:
+        if isinstance(v, Mapping):
+            return MappingProxyType({k: freeze(x) for k, x in v.items()})
+        if isinstance(v, list):
+            return tuple(freeze(x) for x in v)
+        return v
+
+    frozen: Mapping[str, Any] = freeze(d)
+    return frozen
 
 
 @dataclass(frozen=True)
@@ -145,6 +160,14 @@ class Config:
     estimator: Mapping[str, Any] = field(default_factory=lambda: _frozen(_DEFAULTS["estimator"]))
     #: ``[randomise]``: enabled, scale and the widths of the physics draws, read-only.
     randomise: Mapping[str, Any] = field(default_factory=lambda: _frozen(_DEFAULTS["randomise"]))
+    #: ``[ball]``: the truth ball's nominal physics and ``controller_model``, read-only.
+    ball: Mapping[str, Any] = field(default_factory=lambda: _frozen(_DEFAULTS["ball"]))
+    #: ``[paddle]``: the world's paddle and its ``rubber``, read-only.
+    paddle: Mapping[str, Any] = field(default_factory=lambda: _frozen(_DEFAULTS["paddle"]))
+    #: ``[gantry]``: ``home`` and the axes ``x`` ... ``p`` (each with its ``drive``), read-only.
+    gantry: Mapping[str, Any] = field(default_factory=lambda: _frozen(_DEFAULTS["gantry"]))
+    #: ``[referee]``: the landing target and the stroke time-out, read-only.
+    referee: Mapping[str, Any] = field(default_factory=lambda: _frozen(_DEFAULTS["referee"]))
     strategy: StrategySection = field(default_factory=StrategySection)
     demo: DemoSection = field(default_factory=DemoSection)
 
@@ -251,6 +274,10 @@ def loads(text: str) -> Config:
         ),
         estimator=_frozen(d["estimator"]),
         randomise=_frozen(d["randomise"]),
+        ball=_frozen(d["ball"]),
+        paddle=_frozen(d["paddle"]),
+        gantry=_frozen(d["gantry"]),
+        referee=_frozen(d["referee"]),
         strategy=StrategySection(name=t["name"], height_m=t["height_m"], plane_y_m=t["plane_y_m"]),
         demo=DemoSection(limit=m["limit"]),
     )

@@ -141,15 +141,22 @@ def _flatten(table: Mapping[str, Any], where: str, prefix: str = "") -> dict[str
 
 
 def _config_key(name: str, where: str) -> str:
-    """The run configuration's key of a grid name (``strategy`` -> ``strategy.name``)."""
+    """The run configuration's key of a grid name (``strategy`` -> ``strategy.name``; a dotted
+    key of any depth, ``gantry.x.max``)."""
     key = ALIASES.get(name, name)
-    section, _, field = key.partition(".")
+    section, *path = key.split(".")
     defaults = _config.Config().as_dict()
-    if section not in defaults or section == "demo":
+    if section not in defaults or section == "demo" or not path:
         known = ", ".join([*ALIASES, "states", *(s for s in defaults if s != "demo")])
         raise GridError(f"{where}: unknown key {name}; a factor is one of {known} or a dotted key of the run configuration (docs/config.md)")
-    if field not in defaults[section] or "." in field:
-        raise GridError(f"{where}: unknown key {name}; keys of [{section}] are {', '.join(defaults[section])}")
+    table, prefix = defaults[section], section
+    for i, field in enumerate(path):
+        if not isinstance(table, dict) or field not in table:
+            keys = ", ".join(table) if isinstance(table, dict) else "none (it is a value)"
+            raise GridError(f"{where}: unknown key {name}; keys of [{prefix}] are {keys}")
+        table, prefix = table[field], f"{prefix}.{field}"
+        if i == len(path) - 1 and isinstance(table, dict):
+            raise GridError(f"{where}: {name} is a table; a factor is one of its keys: {', '.join(table)}")
     return key
 
 
@@ -171,8 +178,10 @@ def _positive(v: Any, where: str) -> int:
 
 
 def _set(d: dict[str, Any], key: str, value: Any) -> None:
-    section, _, field = key.partition(".")
-    d[section][field] = value
+    *tables, field = key.split(".")
+    for t in tables:
+        d = d[t]
+    d[field] = value
 
 
 def load_grid(path: Path) -> Grid:

@@ -102,6 +102,9 @@ def test_resuming_runs_only_the_missing_chunks(tmp_path: Path) -> None:
         ('[grid]\n"vision.noise_mm" = [1.0, 600.0]\n', "the cell vision.noise_mm = 600.0: vision.noise_mm must be in [0, 500]"),
         ('[grid]\nstrategy = ["fuzzy", "spin"]\n', "strategy.name must be one of"),
         ("[grid]\nseed = [-1]\n", "sim.seed must be"),
+        ("[grid]\ngantry.x.maxx = [0.5]\n", "unknown key gantry.x.maxx; keys of [gantry.x] are min, max"),
+        ("[grid]\ngantry.x = [0.5]\n", "gantry.x is a table; a factor is one of its keys"),
+        ("[grid]\n\"gantry.x.max\" = [0.5, 4.0]\n", "the cell gantry.x.max = 4.0: gantry.x.max must be in [-3, 3], got 4"),
     ],
 )
 def test_bad_grids_are_refused_naming_the_key(tmp_path: Path, text: str, needle: str) -> None:
@@ -204,3 +207,15 @@ def test_a_local_ray_gives_the_local_results_bit_for_bit(tmp_path: Path, monkeyp
     assert b.ran == 16 and a.cells == b.cells
     for f in sorted((local / "chunks").iterdir()):
         assert json.loads(f.read_text())["trials"] == json.loads((on_ray / "chunks" / f.name).read_text())["trials"]
+
+
+def test_a_factor_may_be_a_key_of_a_nested_table(tmp_path: Path) -> None:
+    g = sweep.load_grid(_grid(tmp_path, '[run]\nlimit = 2\ngantry.z.drive.holding_force = 150.0\n[grid]\n"gantry.x.max" = [0.6, 0.8]\nball.controller_model = ["default", "real-flights-125hz"]\n'))
+    assert [(c.config.gantry["x"]["max"], c.config.ball["controller_model"]) for c in g.cells] == [
+        (0.6, "default"),
+        (0.6, "real-flights-125hz"),
+        (0.8, "default"),
+        (0.8, "real-flights-125hz"),
+    ]
+    assert all(c.config.gantry["z"]["drive"]["holding_force"] == 150.0 for c in g.cells)
+    assert len({c.key for c in g.cells}) == 4

@@ -522,7 +522,8 @@ mod tests {
         assert_eq!(rec.verdict, Verdict::Legal, "{rec:?}");
         let l = rec.landing.expect("a landing");
         assert!(l.pos[1] > 0.0 && l.pos[1] < 1.37);
-        assert!((l.distance_to_target_m - (l.pos[0].hypot(l.pos[1] - 0.9))).abs() < 1e-12);
+        let [tx, ty] = RefereeConfig::default().target_t;
+        assert!((l.distance_to_target_m - (l.pos[0] - tx).hypot(l.pos[1] - ty)).abs() < 1e-12);
         assert!(rec.net_clearance_m.expect("crossed") > 0.0);
         assert!(rec.strike.is_some() && rec.incoming_bounce.is_some());
     }

@@ -5,22 +5,38 @@
 //! Sections: `[sim]` (the seed), `[vision]` (the camera system: model, rate, latency,
 //! jitter, drops, outliers, noise, the stereo cameras as `[[vision.cameras]]`),
 //! `[estimator]` (every field of the core's `EstimatorParams`), `[randomise]` (the
-//! per-trial draws of the truth ball's physics, with a `scale` on every width),
+//! per-trial draws of the truth ball's physics, with a `scale` on every width), `[ball]`
+//! (the truth ball's nominal physics and the controller's ball model), `[paddle]`,
+//! `[gantry]` (the five axes' travel, speed and acceleration limits and drives, and the home
+//! pose: the world's and the controller's), `[referee]` (the landing target, the time-out),
 //! `[strategy]` and `[demo]`.
 //!
 //! Every section and key is optional (missing ones take the defaults, which are the
 //! world's and the controller's); an unknown section or key, a wrong type or an
-//! out-of-range value is a [`RunConfigError`] that names the key (`vision.noise_mm`). This
+//! out-of-range value is a [`RunConfigError`] that names the key (`vision.noise_mm`,
+//! `gantry.x.drive.max_force`), and for a range its bounds and the value given. This
 //! one parser and its validation serve both the Rust CLI and the Python package.
 
 use serde::{Deserialize, Serialize};
 
 use pingpong_core::control::ControllerConfig;
 use pingpong_core::estimate::{EstimateError, EstimatorParams};
+use pingpong_core::math::{Vec2, Vec3};
 use pingpong_core::strike::{DEFAULT_STRIKE_HEIGHT_M, MarginParams, Strategy};
 
 use crate::SimConfig;
-use crate::config::{CameraConfig, ConfigError, Randomisation, StereoConfig, VisionModel};
+use crate::config::{
+    CameraConfig, ConfigError, PaddleConfig, Randomisation, RefereeConfig, StereoConfig,
+    VisionModel,
+};
+
+#[path = "run_config_world.rs"]
+mod world;
+use world::PADDLE_KEYS;
+pub use world::{
+    ACCEL_RANGE, AxisName, AxisP, AxisS, AxisSection, AxisX, AxisY, AxisZ, BallSection,
+    ControllerModel, GantrySection, RefereeSection,
+};
 
 /// Accepted isotropic camera noise σ per axis, mm (`vision.noise_mm`).
 pub const NOISE_MM_RANGE: (f64, f64) = (0.0, 500.0);
@@ -50,13 +66,60 @@ pub const DEFAULT_PLANE_Y_M: f64 = 0.2;
 pub const DEFAULT_DEMO_LIMIT: u64 = 300;
 
 /// The sections and their keys, in file order (for messages and the Python side).
-pub const SECTIONS: [(&str, &[&str]); 6] = [
+pub const SECTIONS: [(&str, &[&str]); 10] = [
     ("sim", &["seed"]),
     ("vision", VisionSection::KEYS),
     ("estimator", EstimatorSection::KEYS),
     ("randomise", RandomiseSection::KEYS),
+    ("ball", BallSection::KEYS),
+    ("paddle", PADDLE_KEYS),
+    ("gantry", GantrySection::KEYS),
+    ("referee", RefereeSection::KEYS),
     ("strategy", &["name", "height_m", "plane_y_m"]),
     ("demo", &["limit"]),
+];
+
+/// The keys of an axis table (`[gantry.x]` …).
+const AXIS_KEYS: &[&str] = &[
+    "min",
+    "max",
+    "max_speed",
+    "max_accel",
+    "travel_tolerance",
+    "end_stop_margin",
+    "drive",
+];
+
+/// The keys of a drive table (`[gantry.x.drive]` …): `kind`, then a servo's, then a
+/// stepper's.
+const DRIVE_KEYS: &[&str] = &[
+    "kind",
+    "time_constant_s",
+    "max_force",
+    "max_speed_command",
+    "delay_steps",
+    "units_per_step",
+    "full_step",
+    "holding_force",
+    "corner_speed",
+    "damping_ratio",
+    "stall_full_steps",
+    "direction",
+];
+
+/// The tables below the sections and their keys (for messages).
+const SUBTABLES: [(&str, &[&str]); 11] = [
+    ("gantry.x", AXIS_KEYS),
+    ("gantry.y", AXIS_KEYS),
+    ("gantry.z", AXIS_KEYS),
+    ("gantry.s", AXIS_KEYS),
+    ("gantry.p", AXIS_KEYS),
+    ("gantry.x.drive", DRIVE_KEYS),
+    ("gantry.y.drive", DRIVE_KEYS),
+    ("gantry.z.drive", DRIVE_KEYS),
+    ("gantry.s.drive", DRIVE_KEYS),
+    ("gantry.p.drive", DRIVE_KEYS),
+    ("paddle.rubber", &["restitution", "friction", "alpha_max"]),
 ];
 
 /// A whole run configuration; `RunConfig::default()` is what an empty file gives.
@@ -71,6 +134,14 @@ pub struct RunConfig {
     pub estimator: EstimatorSection,
     /// `[randomise]`: the per-trial draws of the truth ball's physics.
     pub randomise: RandomiseSection,
+    /// `[ball]`: the truth ball's nominal physics, the controller's ball model.
+    pub ball: BallSection,
+    /// `[paddle]`: the world's paddle and its rubber.
+    pub paddle: PaddleConfig,
+    /// `[gantry]`: the five axes and the home pose (the world's and the controller's).
+    pub gantry: GantrySection,
+    /// `[referee]`: the landing target and the stroke time-out.
+    pub referee: RefereeSection,
     /// `[strategy]`: the controller's strike strategy.
     pub strategy: StrategySection,
     /// `[demo]`: the Python demo (the Rust CLI does not use it).
@@ -468,8 +539,8 @@ pub enum RunConfigError {
     OutOfRange {
         /// `section.key`.
         key: String,
-        /// The closed range, e.g. "[0, 500]".
-        range: &'static str,
+        /// The range, e.g. "[0, 500]".
+        range: String,
         /// The value given.
         value: f64,
     },
@@ -524,10 +595,19 @@ impl core::fmt::Display for RunConfigError {
                         let names: Vec<&str> = SECTIONS.iter().map(|(s, _)| *s).collect();
                         write!(f, "; sections are {}", names.join(", "))
                     }
-                    Some((section, _)) => match SECTIONS.iter().find(|(s, _)| *s == section) {
-                        Some((s, keys)) => write!(f, "; keys of [{s}] are {}", keys.join(", ")),
-                        None => Ok(()),
-                    },
+                    Some(_) => {
+                        let table = key.rsplit_once('.').map_or("", |(t, _)| t);
+                        match SECTIONS
+                            .iter()
+                            .chain(SUBTABLES.iter())
+                            .find(|(s, _)| *s == table)
+                        {
+                            Some((s, keys)) => {
+                                write!(f, "; keys of [{s}] are {}", keys.join(", "))
+                            }
+                            None => Ok(()),
+                        }
+                    }
                 }
             }
             RunConfigError::InvalidValue {
@@ -569,8 +649,24 @@ fn expected_of(key: &str) -> &'static str {
         Some(_) => return "a number",
         None => {}
     }
+    if let Some((_, field)) = key.strip_prefix("gantry.").and_then(|k| k.split_once('.')) {
+        return match field {
+            "drive.kind" => "one of servo, stepper",
+            f if f.starts_with("drive") => {
+                "a drive table: kind = \"servo\" or \"stepper\" and every key of that kind"
+            }
+            _ => "a number",
+        };
+    }
     match key {
-        "sim" | "vision" | "estimator" | "randomise" | "strategy" | "demo" => "a table",
+        "sim" | "vision" | "estimator" | "randomise" | "ball" | "paddle" | "gantry" | "referee"
+        | "strategy" | "demo" | "paddle.rubber" => "a table",
+        "gantry.x" | "gantry.y" | "gantry.z" | "gantry.s" | "gantry.p" => "a table",
+        "gantry.home" => "five numbers",
+        "ball.controller_model" => ControllerModel::NAMES,
+        "ball.substeps" => "an integer in [1, 64]",
+        "ball.arena_half_extent_m" => "three numbers",
+        "referee.target_m" => "two numbers",
         "sim.seed" => "an integer in [0, 2^64)",
         "demo.limit" => "an integer >= 1",
         "strategy.name" => "one of fuzzy, margin, fixed-height, virtual-plane",
@@ -601,7 +697,7 @@ fn check_range(
     } else {
         Err(RunConfigError::OutOfRange {
             key: key.to_string(),
-            range,
+            range: range.to_string(),
             value: x,
         })
     }
@@ -610,10 +706,8 @@ fn check_range(
 /// The `[[vision.cameras]]` key of a camera's refusal (`vision.stereo.cameras.focal_px
 /// (10…100000)` of camera `i` → `vision.cameras[i].focal_px`).
 fn camera_error(i: usize, e: ConfigError) -> RunConfigError {
-    let name = match e {
-        ConfigError::NonFinite(n) | ConfigError::OutOfRange(n) | ConfigError::Inconsistent(n) => n,
-    };
-    let field = name
+    let field = e
+        .name()
         .strip_prefix("vision.stereo.cameras.")
         .and_then(|f| f.split([' ', ':']).next())
         .unwrap_or("");
@@ -621,6 +715,60 @@ fn camera_error(i: usize, e: ConfigError) -> RunConfigError {
         key: format!("vision.cameras[{i}].{field}"),
         message: e.to_string(),
     }
+}
+
+/// A refusal of the world's checks as the file's error under `key`: a value outside its
+/// range is [`RunConfigError::OutOfRange`] with that range, anything else
+/// [`RunConfigError::Refused`].
+fn world_error(key: String, e: ConfigError) -> RunConfigError {
+    match e {
+        ConfigError::Range { lo, hi, value, .. } => RunConfigError::OutOfRange {
+            key,
+            range: format!("[{lo}, {hi}]"),
+            value,
+        },
+        e => RunConfigError::Refused {
+            key,
+            message: e.to_string(),
+        },
+    }
+}
+
+/// The file's key of a refusal whose name is the key itself (`ball.drag_per_m`,
+/// `paddle.rubber.friction`), `section` when it names none of them.
+fn named_error(section: &str, e: ConfigError) -> RunConfigError {
+    let name = e.name().split(' ').next().unwrap_or("");
+    let key = if name.starts_with(section) && name.len() > section.len() {
+        name.to_string()
+    } else {
+        section.to_string()
+    };
+    world_error(key, e)
+}
+
+/// The `[gantry.<axis>]` key of an axis's refusal (`gantry.axes.max_speed` →
+/// `gantry.x.max_speed`; `servo.max_force` → `gantry.x.drive.max_force`).
+fn axis_error(axis: &str, e: ConfigError) -> RunConfigError {
+    let name = e.name();
+    let (drive, rest) = match ["stepper.", "servo."]
+        .iter()
+        .find_map(|p| name.strip_prefix(p))
+    {
+        Some(rest) => (true, rest),
+        None => (
+            false,
+            name.strip_prefix("gantry.axes")
+                .unwrap_or(name)
+                .trim_start_matches(['.', ' ']),
+        ),
+    };
+    let field = rest.split(' ').next().unwrap_or("");
+    let key = if drive {
+        format!("gantry.{axis}.drive.{field}")
+    } else {
+        format!("gantry.{axis}.{field}")
+    };
+    world_error(key, e)
 }
 
 /// The `[estimator]` key of the estimator's refusal (`init_frames (4..=32)` →
@@ -651,7 +799,14 @@ impl RunConfig {
             let message = inner.message().trim().to_string();
             if key.is_empty() || key == "." {
                 RunConfigError::Syntax { at, message }
-            } else if message.starts_with("unknown field") {
+            } else if let Some(rest) = message.strip_prefix("unknown field `") {
+                // Inside a drive (an internally tagged enum) the path stops at the table.
+                let field = rest.split('`').next().unwrap_or("");
+                let key = if key == field || key.ends_with(&format!(".{field}")) {
+                    key
+                } else {
+                    format!("{key}.{field}")
+                };
                 RunConfigError::UnknownKey { key, at }
             } else {
                 RunConfigError::InvalidValue {
@@ -731,6 +886,7 @@ impl RunConfig {
                 });
             }
         }
+        self.validate_world()?;
         let t = &self.strategy;
         check_range(t.height_m, HEIGHT_M_RANGE, "strategy.height_m", "[0.05, 1]")?;
         check_range(
@@ -742,24 +898,102 @@ impl RunConfig {
         if self.demo.limit == 0 {
             return Err(RunConfigError::OutOfRange {
                 key: "demo.limit".into(),
-                range: "[1, 2^64)",
+                range: "[1, 2^64)".into(),
                 value: 0.0,
             });
         }
-        // The checks above cover what the world checks; a refusal here would be a gap in
-        // them, reported rather than hidden.
+        // The checks above cover what the world and the controller check; a refusal here
+        // would be a gap in them, reported rather than hidden.
         self.sim_config()
             .validate()
             .map_err(|e| RunConfigError::Refused {
                 key: "vision".into(),
                 message: e.to_string(),
+            })?;
+        self.controller_config()
+            .validate()
+            .map_err(|e| RunConfigError::Refused {
+                key: "gantry".into(),
+                message: format!("the controller refuses it: {e}"),
             })
     }
 
-    /// The world's configuration: [`SimConfig::default`] with this file's camera system
-    /// and randomisation.
+    /// Checks `[ball]`, `[paddle]`, `[gantry]` and `[referee]`, each key with its own error.
+    fn validate_world(&self) -> Result<(), RunConfigError> {
+        self.ball
+            .world()
+            .validate()
+            .map_err(|e| named_error("ball", e))?;
+        self.paddle
+            .validate()
+            .map_err(|e| named_error("paddle", e))?;
+        let g = &self.gantry;
+        for (a, name, v) in g.axes() {
+            v.world.validate(a).map_err(|e| axis_error(name, e))?;
+            let key = format!("gantry.{name}.max_accel");
+            check_range(v.max_accel, ACCEL_RANGE, &key, "[0.001, 10000]")?;
+        }
+        for (a, _, v) in g.axes() {
+            let h = g.home[a.index()];
+            if !(v.world.min..=v.world.max).contains(&h) {
+                return Err(RunConfigError::OutOfRange {
+                    key: "gantry.home".into(),
+                    range: format!(
+                        "[{}, {}] for {} (its travel)",
+                        v.world.min,
+                        v.world.max,
+                        a.name()
+                    ),
+                    value: h,
+                });
+            }
+        }
+        let r = &self.referee;
+        RefereeConfig {
+            target_t: r.target_m,
+            max_stroke_s: r.max_stroke_s,
+        }
+        .validate()
+        .map_err(|e| match e.name() {
+            "referee.target_t" => world_error("referee.target_m".into(), e),
+            _ => named_error("referee", e),
+        })?;
+        let c = self.controller_config();
+        c.target
+            .validate(&c.model.table)
+            .map_err(|e| RunConfigError::Refused {
+                key: "referee.target_m".into(),
+                message: e.to_string(),
+            })?;
+        if c.paddle_offset_m > 0.2 {
+            return Err(RunConfigError::Refused {
+                key: "ball.radius_m".into(),
+                message: format!(
+                    "the controller's paddle offset ball.radius_m + paddle.half_thickness_m = \
+                     {} m is above 0.2 m",
+                    c.paddle_offset_m
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// The world's configuration: [`SimConfig::default`] with this file's camera system,
+    /// randomisation, truth ball, paddle, gantry (the links stay the default's) and referee.
     pub fn sim_config(&self) -> SimConfig {
-        let mut sim = SimConfig::default();
+        let mut sim = SimConfig {
+            ball: self.ball.world(),
+            paddle: self.paddle.clone(),
+            ..SimConfig::default()
+        };
+        for (a, _, v) in self.gantry.axes() {
+            sim.gantry.axes[a.index()] = v.world;
+        }
+        sim.gantry.home = self.gantry.home;
+        sim.referee = RefereeConfig {
+            target_t: self.referee.target_m,
+            max_stroke_s: self.referee.max_stroke_s,
+        };
         let (s, v) = (&self.vision, &mut sim.vision);
         v.model = s.model;
         v.period_us = (1e6 / s.rate_hz).round() as u32;
@@ -780,12 +1014,31 @@ impl RunConfig {
     }
 
     /// The controller's configuration: [`ControllerConfig::default`] with this file's
-    /// estimator and the strategy named in `[strategy]`.
+    /// estimator, the strategy named in `[strategy]`, the ball model of
+    /// `ball.controller_model`, the gantry's limits and home (also the racket model's wrist
+    /// and rail-speed limits), the referee's landing target, the paddle's radius and the
+    /// paddle offset `ball.radius_m + paddle.half_thickness_m`.
     pub fn controller_config(&self) -> ControllerConfig<f64> {
+        let mut d = ControllerConfig::default();
+        let g = &self.gantry;
+        let r = &mut d.select.racket.limits;
+        r.yaw_max_rad = (-g.s.min).min(g.s.max);
+        r.pitch_max_rad = (-g.p.min).min(g.p.max);
+        r.axis_speed_max_mps = Vec3::new(g.x.max_speed, g.y.max_speed, g.z.max_speed);
+        let [tx, ty] = self.referee.target_m;
         ControllerConfig {
+            model: self.ball.controller_model(),
             estimator: self.estimator.params(),
+            limits: self.gantry.limits(),
+            home: self.gantry.home,
             strategy: self.strategy(),
-            ..ControllerConfig::default()
+            target: pingpong_core::strike::LandingTarget {
+                point_xy_m: Vec2::new(tx, ty),
+                ..d.target
+            },
+            paddle_offset_m: self.ball.radius_m + self.paddle.half_thickness_m,
+            paddle_radius_m: self.paddle.radius_m,
+            ..d
         }
     }
 

@@ -3,6 +3,9 @@
 //! Tests of the run configuration: parsing, defaults, errors that name the key.
 
 use super::*;
+use crate::config::BallConfig;
+use pingpong_core::ball::BallModel;
+use pingpong_core::robot::GantryLimits;
 
 const EXAMPLE: &str = include_str!("../../../config/default.toml");
 
@@ -279,4 +282,240 @@ fn syntax_errors_have_a_place() {
         err("[sim]\nseed = 1\nseed = 2\n"),
         RunConfigError::Syntax { .. }
     ));
+}
+
+const EVERY_KEY: &str = include_str!("../../../tests/data/config_every_key.toml");
+
+/// The leaves of a TOML document by dotted key (`vision.cameras[1].focal_px`).
+fn leaves(v: &toml::Value, key: &str, out: &mut std::collections::BTreeMap<String, toml::Value>) {
+    match v {
+        toml::Value::Table(t) => {
+            for (k, x) in t {
+                let sub = if key.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{key}.{k}")
+                };
+                leaves(x, &sub, out);
+            }
+        }
+        toml::Value::Array(a) if a.iter().all(toml::Value::is_table) && !a.is_empty() => {
+            for (i, x) in a.iter().enumerate() {
+                leaves(x, &format!("{key}[{i}]"), out);
+            }
+        }
+        x => {
+            out.insert(key.to_string(), x.clone());
+        }
+    }
+}
+
+fn leaves_of(c: &RunConfig) -> std::collections::BTreeMap<String, toml::Value> {
+    let mut out = std::collections::BTreeMap::new();
+    let doc: toml::Value = toml::from_str(&c.to_toml()).expect("our own TOML");
+    leaves(&doc, "", &mut out);
+    out
+}
+
+#[test]
+fn a_file_with_every_key_changed_round_trips_and_reaches_the_world_and_the_controller() {
+    let c = RunConfig::from_toml(EVERY_KEY).expect("valid");
+    assert_eq!(RunConfig::from_toml(&c.to_toml()), Ok(c.clone()));
+    let (ours, defaults) = (leaves_of(&c), leaves_of(&RunConfig::default()));
+    assert!(defaults.len() > 150, "{}", defaults.len());
+    // Every key differs from its default; only a drive whose kind changed has other keys.
+    for (k, d) in &defaults {
+        match ours.get(k) {
+            Some(v) => assert_ne!(v, d, "{k} is at its default"),
+            None => assert!(k.contains(".drive."), "{k} is missing"),
+        }
+    }
+    for k in ours.keys() {
+        assert!(
+            defaults.contains_key(k) || k.contains(".drive.") || k.starts_with("vision.cameras[2]"),
+            "{k}"
+        );
+    }
+    // The world and the controller follow the file.
+    let (w, k) = (c.sim_config(), c.controller_config());
+    assert_eq!(w.gantry.axes[0].max, 0.75);
+    assert!(
+        matches!(w.gantry.axes[0].drive, crate::config::Drive::Stepper(s) if s.direction == -1)
+    );
+    assert!(matches!(w.gantry.axes[2].drive, crate::config::Drive::Servo(s) if s.delay_steps == 2));
+    let x = k.limits.axes[0];
+    assert_eq!(
+        (x.min, x.max, x.vel_max, x.acc_max),
+        (-0.7, 0.75, 3.0, 18.0)
+    );
+    assert_eq!(k.home, [0.01, 0.31, 0.31, 0.01, -0.01]);
+    assert_eq!(w.gantry.home, k.home);
+    assert_eq!(k.model, w.ball.model()); // controller_model = "truth"
+    assert_eq!(w.ball.drag_per_m, 0.13398 * 1.1);
+    assert_eq!(w.paddle.rubber.friction, 0.55);
+    assert_eq!(
+        (k.paddle_offset_m, k.paddle_radius_m),
+        (0.022 + 0.006, 0.08)
+    );
+    assert_eq!(k.select.racket.limits.yaw_max_rad, 0.95);
+    assert_eq!(k.select.racket.limits.pitch_max_rad, 0.95);
+    assert_eq!((k.target.point_xy_m.x, k.target.point_xy_m.y), (0.1, 0.7));
+    assert_eq!(
+        (w.referee.target_t, w.referee.max_stroke_s),
+        ([0.1, 0.7], 5.0)
+    );
+    // The setup of a trial accepts the pair: the controller's limits fit the world's travel.
+    let s = crate::trial::TrialSetup::new(w, k).expect("the world and the controller agree");
+    assert_eq!(s.max_time_s, 6.0);
+}
+
+#[test]
+fn a_narrowed_gantry_narrows_the_controller() {
+    let c = RunConfig::from_toml(
+        "[gantry.x]\nmin = -0.5\nmax = 0.6\nmax_speed = 2\n[gantry.s]\nmax = 0.5\n",
+    )
+    .expect("valid");
+    let k = c.controller_config();
+    let x = k.limits.axes[0];
+    assert_eq!((x.min, x.max, x.vel_max), (-0.5, 0.6, 2.0));
+    assert_eq!(x.acc_max, GantryLimits::<f64>::default().axes[0].acc_max);
+    assert_eq!(k.select.racket.limits.yaw_max_rad, 0.5);
+    assert_eq!(k.select.racket.limits.axis_speed_max_mps.x, 2.0);
+    assert!(crate::trial::TrialSetup::new(c.sim_config(), k).is_ok());
+    // The real-flights preset for the controller's predictor; the truth ball stays.
+    let c =
+        RunConfig::from_toml("[ball]\ncontroller_model = \"real-flights-125hz\"\n").expect("valid");
+    assert_eq!(c.controller_config().model, BallModel::real_flights_125hz());
+    assert_eq!(c.sim_config().ball, BallConfig::default());
+}
+
+#[test]
+fn the_world_keys_are_named_with_their_ranges() {
+    for (text, key, message) in [
+        (
+            "[gantry.x]\nmax = 5\n",
+            "gantry.x.max",
+            "gantry.x.max must be in [-3, 3], got 5",
+        ),
+        (
+            "[gantry.z]\nmax_accel = 0\n",
+            "gantry.z.max_accel",
+            "gantry.z.max_accel must be in [0.001, 10000], got 0",
+        ),
+        (
+            "[gantry.s]\nmax_speed = nan\n",
+            "gantry.s.max_speed",
+            "gantry.s.max_speed must be in [0.001, 50], got NaN",
+        ),
+        (
+            "[gantry.x.drive]\nkind = \"servo\"\ntime_constant_s = 0.004\nmax_force = -250.0\nmax_speed_command = 5.0\ndelay_steps = 1\n",
+            "gantry.x.drive.max_force",
+            "gantry.x.drive.max_force must be in [0.001, 100000], got -250",
+        ),
+        (
+            "[gantry.x]\nmax = 0.5\n[gantry]\nhome = [0.6, 0.3, 0.3, 0, 0]\n",
+            "gantry.home",
+            "gantry.home must be in [-0.8, 0.5] for X (its travel), got 0.6",
+        ),
+        (
+            "[ball]\ndrag_per_m = 11\n",
+            "ball.drag_per_m",
+            "ball.drag_per_m must be in [0, 10], got 11",
+        ),
+        (
+            "[ball]\nsubsteps = 0\n",
+            "ball.substeps",
+            "ball.substeps must be in [1, 64], got 0",
+        ),
+        (
+            "[paddle.rubber]\nfriction = 4\n",
+            "paddle.rubber.friction",
+            "paddle.rubber.friction must be in [0, 3], got 4",
+        ),
+        (
+            "[paddle]\nradius_m = -inf\n",
+            "paddle.radius_m",
+            "paddle.radius_m must be in [0.02, 0.3], got -inf",
+        ),
+        (
+            "[referee]\ntarget_m = [0, 5]\n",
+            "referee.target_m",
+            "referee.target_m must be in [-3, 3], got 5",
+        ),
+        (
+            "[referee]\nmax_stroke_s = 0\n",
+            "referee.max_stroke_s",
+            "referee.max_stroke_s must be in [0.1, 60], got 0",
+        ),
+    ] {
+        let e = err(text);
+        assert!(
+            matches!(e, RunConfigError::OutOfRange { .. }),
+            "{text:?}: {e:?}"
+        );
+        assert_eq!(e.key(), Some(key), "{text:?}");
+        assert_eq!(e.to_string(), message);
+    }
+    for (text, key) in [
+        ("[gantry.x]\nmin = 0.9\n", "gantry.x.min"),
+        (
+            "[gantry.z.drive]\nkind = \"stepper\"\nunits_per_step = 1e-3\nfull_step = 1e-4\nholding_force = 1\ncorner_speed = 1\ndamping_ratio = 1\nstall_full_steps = 1\ndirection = 1\n",
+            "gantry.z.drive.full_step",
+        ),
+        (
+            "[gantry.z.drive]\nkind = \"stepper\"\nunits_per_step = 1e-5\nfull_step = 1e-4\nholding_force = 1\ncorner_speed = 1\ndamping_ratio = 1\nstall_full_steps = 1\ndirection = 2\n",
+            "gantry.z.drive.direction",
+        ),
+        ("[referee]\ntarget_m = [0, -0.5]\n", "referee.target_m"),
+        ("[ball]\nradius_m = 0.4\n", "ball.radius_m"),
+    ] {
+        let e = err(text);
+        assert!(
+            matches!(e, RunConfigError::Refused { .. }),
+            "{text:?}: {e:?}"
+        );
+        assert_eq!(e.key(), Some(key), "{text:?}: {e}");
+    }
+    for (text, key) in [
+        ("[gantry.x]\nmaxx = 1\n", "gantry.x.maxx"),
+        ("[gantry.q]\n", "gantry.q"),
+        ("[paddle.rubber]\nfrixion = 4\n", "paddle.rubber.frixion"),
+        (
+            "[gantry.x.drive]\nkind = \"servo\"\ntime_constant_s = 0.004\nmax_force = 250.0\nmax_speed_command = 5.0\ndelay_steps = 1\nfoo = 2\n",
+            "gantry.x.drive.foo",
+        ),
+    ] {
+        let e = err(text);
+        assert!(
+            matches!(e, RunConfigError::UnknownKey { .. }),
+            "{text:?}: {e:?}"
+        );
+        assert_eq!(e.key(), Some(key), "{text:?}: {e}");
+    }
+    assert!(err("[gantry.x]\nmaxx = 1\n").to_string().ends_with(
+        "keys of [gantry.x] are min, max, max_speed, max_accel, travel_tolerance, end_stop_margin, drive"
+    ));
+    for (text, key) in [
+        (
+            "[gantry.x.drive]\nkind = \"servo\"\nmax_force = 3\n",
+            "gantry.x.drive",
+        ),
+        (
+            "[gantry.x.drive]\nkind = \"linear\"\n",
+            "gantry.x.drive.kind",
+        ),
+        (
+            "[ball]\ncontroller_model = \"mujoco\"\n",
+            "ball.controller_model",
+        ),
+        ("[ball]\nsubsteps = 2.0\n", "ball.substeps"),
+        ("[gantry]\nhome = [0, 0.3, 0.3]\n", "gantry.home"),
+    ] {
+        let e = err(text);
+        assert!(
+            matches!(e, RunConfigError::InvalidValue { .. }),
+            "{text:?}: {e:?}"
+        );
+        assert_eq!(e.key(), Some(key), "{text:?}: {e}");
+    }
 }

@@ -90,12 +90,36 @@ impl BallConfig {
         }
     }
 
-    pub(super) fn validate(&self) -> Result<(), ConfigError> {
+    /// Checks every value against its range (the error names the key of the run
+    /// configuration's `[ball]`, `ball.drag_per_m`); the core's `BallModel::validate`, whose
+    /// ranges these are, stays the backstop.
+    pub(crate) fn validate(&self) -> Result<(), ConfigError> {
+        for (x, lo, hi, name) in [
+            (self.mass_kg, 1e-4, 1.0, "ball.mass_kg"),
+            (self.radius_m, 1e-3, 0.5, "ball.radius_m"),
+            (self.gravity_m_s2, 0.0, 100.0, "ball.gravity_m_s2"),
+            (self.drag_per_m, 0.0, 10.0, "ball.drag_per_m"),
+            (self.stokes_per_s, 0.0, 10.0, "ball.stokes_per_s"),
+            (self.magnus, -1.0, 1.0, "ball.magnus"),
+            (self.spin_decay_per_s, 0.0, 100.0, "ball.spin_decay_per_s"),
+            (self.table_restitution, 0.0, 1.0, "ball.table_restitution"),
+            (self.table_friction, 0.0, 2.0, "ball.table_friction"),
+            (self.table_alpha_max, 0.0, 1.0, "ball.table_alpha_max"),
+            (self.table_lever, 0.0, 2.0, "ball.table_lever"),
+            (self.table_dwell_s, 0.0, 0.05, "ball.table_dwell_s"),
+        ] {
+            check(x, lo, hi, name)?;
+        }
         self.model()
             .validate()
             .map_err(|_| ConfigError::OutOfRange("ball physics (see BallModel::validate)"))?;
         if !(1..=64).contains(&self.substeps) {
-            return Err(ConfigError::OutOfRange("ball.substeps (1…64)"));
+            return Err(ConfigError::Range {
+                name: "ball.substeps",
+                lo: 1.0,
+                hi: 64.0,
+                value: f64::from(self.substeps),
+            });
         }
         check3(
             &self.arena_half_extent_m,
@@ -152,7 +176,7 @@ impl Randomisation {
         }
     }
 
-    pub(super) fn validate(&self) -> Result<(), ConfigError> {
+    pub(crate) fn validate(&self) -> Result<(), ConfigError> {
         for (w, n) in [
             (self.table_restitution, "randomise.table_restitution"),
             (self.table_friction, "randomise.table_friction"),

@@ -22,7 +22,8 @@ pub struct GantryConfig {
 
 impl Default for GantryConfig {
     fn default() -> Self {
-        let sixty = 60f64.to_radians();
+        // ±60°: the controller's default travel (`GantryLimits::su_table1`), bit for bit.
+        let sixty = core::f64::consts::FRAC_PI_3;
         let gear_step = core::f64::consts::TAU / (200.0 * 8.0 * 5.0);
         let wrist = |lim: f64| AxisConfig {
             min: -lim,
@@ -274,7 +275,7 @@ pub struct AxisConfig {
 pub const SPEED_TOLERANCE: f64 = 0.02;
 
 impl AxisConfig {
-    fn validate(&self, a: Axis) -> Result<(), ConfigError> {
+    pub(crate) fn validate(&self, a: Axis) -> Result<(), ConfigError> {
         let span = if a.is_rotary() { 3.2 } else { 3.0 };
         check(self.min, -span, span, "gantry.axes.min")?;
         check(self.max, -span, span, "gantry.axes.max")?;

@@ -27,15 +27,38 @@ pub use vision::{CameraConfig, PATH_HISTORY_US, StereoConfig, VisionConfig, Visi
 use serde::{Deserialize, Serialize};
 
 /// Why a configuration was refused: the offending field and what is wrong with it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub enum ConfigError {
     /// The named value is NaN or infinite.
     NonFinite(&'static str),
     /// The named value is outside its accepted range.
     OutOfRange(&'static str),
+    /// The named value is outside its closed range `[lo, hi]` (NaN and ±inf included).
+    Range {
+        /// The value's name (`paddle.radius_m`, `servo.max_force`).
+        name: &'static str,
+        /// Lower end of the range.
+        lo: f64,
+        /// Upper end of the range.
+        hi: f64,
+        /// The value given.
+        value: f64,
+    },
     /// The named values contradict each other (e.g. min ≥ max).
     Inconsistent(&'static str),
+}
+
+impl ConfigError {
+    /// The offending value's name.
+    pub fn name(&self) -> &'static str {
+        match *self {
+            ConfigError::NonFinite(n)
+            | ConfigError::OutOfRange(n)
+            | ConfigError::Inconsistent(n) => n,
+            ConfigError::Range { name, .. } => name,
+        }
+    }
 }
 
 impl core::fmt::Display for ConfigError {
@@ -43,6 +66,12 @@ impl core::fmt::Display for ConfigError {
         match self {
             ConfigError::NonFinite(n) => write!(f, "{n} is not finite"),
             ConfigError::OutOfRange(n) => write!(f, "{n} is out of range"),
+            ConfigError::Range {
+                name,
+                lo,
+                hi,
+                value,
+            } => write!(f, "{name} must be in [{lo}, {hi}], got {value}"),
             ConfigError::Inconsistent(n) => write!(f, "{n} is inconsistent"),
         }
     }
@@ -50,14 +79,18 @@ impl core::fmt::Display for ConfigError {
 
 impl std::error::Error for ConfigError {}
 
+/// `x` in `[lo, hi]` (false for NaN), or the error that names it with its range.
 pub(crate) fn check(x: f64, lo: f64, hi: f64, name: &'static str) -> Result<(), ConfigError> {
-    if !x.is_finite() {
-        return Err(ConfigError::NonFinite(name));
+    if (lo..=hi).contains(&x) {
+        Ok(())
+    } else {
+        Err(ConfigError::Range {
+            name,
+            lo,
+            hi,
+            value: x,
+        })
     }
-    if x < lo || x > hi {
-        return Err(ConfigError::OutOfRange(name));
-    }
-    Ok(())
 }
 
 fn check3(v: &[f64; 3], lo: f64, hi: f64, name: &'static str) -> Result<(), ConfigError> {
@@ -160,7 +193,13 @@ mod tests {
         );
         let mut c = SimConfig::default();
         c.paddle.rubber.restitution = f64::NAN;
-        assert!(matches!(c.validate(), Err(ConfigError::NonFinite(_))));
+        assert!(matches!(
+            c.validate(),
+            Err(ConfigError::Range {
+                name: "paddle.rubber.restitution",
+                ..
+            })
+        ));
         let mut c = SimConfig::default();
         c.ball.table_restitution = 1.2;
         assert!(c.validate().is_err());

@@ -27,7 +27,7 @@ impl Default for PaddleConfig {
 }
 
 impl PaddleConfig {
-    pub(super) fn validate(&self) -> Result<(), ConfigError> {
+    pub(crate) fn validate(&self) -> Result<(), ConfigError> {
         check(self.radius_m, 0.02, 0.3, "paddle.radius_m")?;
         check(
             self.half_thickness_m,

@@ -9,23 +9,27 @@ use super::{ConfigError, check, check3};
 #[serde(default, deny_unknown_fields)]
 pub struct RefereeConfig {
     /// Landing target on the opponent's half, frame T (x, y), m: the landing error is
-    /// measured from it.
+    /// measured from it (a trial's setup sets it to the controller's target).
     pub target_t: [f64; 2],
     /// A stroke still undecided this long after the ball came into play is a time-out, s.
     pub max_stroke_s: f64,
 }
 
 impl Default for RefereeConfig {
+    /// The controller's default landing target, a 4 s time-out.
     fn default() -> Self {
+        let t = pingpong_core::control::ControllerConfig::<f64>::default()
+            .target
+            .point_xy_m;
         Self {
-            target_t: [0.0, 0.9],
+            target_t: [t.x, t.y],
             max_stroke_s: 4.0,
         }
     }
 }
 
 impl RefereeConfig {
-    pub(super) fn validate(&self) -> Result<(), ConfigError> {
+    pub(crate) fn validate(&self) -> Result<(), ConfigError> {
         check(self.target_t[0], -2.0, 2.0, "referee.target_t")?;
         check(self.target_t[1], -3.0, 3.0, "referee.target_t")?;
         check(self.max_stroke_s, 0.1, 60.0, "referee.max_stroke_s")
@@ -60,7 +64,7 @@ impl Default for LauncherConfig {
 }
 
 impl LauncherConfig {
-    pub(super) fn validate(&self) -> Result<(), ConfigError> {
+    pub(crate) fn validate(&self) -> Result<(), ConfigError> {
         let [lo, hi] = &self.origin_m;
         check3(lo, -5.0, 5.0, "launcher.origin_m")?;
         check3(hi, -5.0, 5.0, "launcher.origin_m")?;
@@ -122,7 +126,7 @@ impl Default for OpponentConfig {
 }
 
 impl OpponentConfig {
-    pub(super) fn validate(&self) -> Result<(), ConfigError> {
+    pub(crate) fn validate(&self) -> Result<(), ConfigError> {
         check(self.hit_height_m, 0.05, 2.0, "opponent.hit_height_m")?;
         check(self.hit_y_m, 0.5, 4.0, "opponent.hit_y_m")?;
         check(self.miss_probability, 0.0, 1.0, "opponent.miss_probability")

@@ -207,19 +207,19 @@ impl Default for CameraConfig {
 }
 
 impl CameraConfig {
-    /// Checks the camera (the error names `vision.stereo.cameras.<field> (range)`).
+    /// Checks the camera (the error names `vision.stereo.cameras.<field>`).
     pub fn validate(&self) -> Result<(), ConfigError> {
         check3(
             &self.position_m,
             -50.0,
             50.0,
-            "vision.stereo.cameras.position_m (-50…50)",
+            "vision.stereo.cameras.position_m",
         )?;
         check3(
             &self.look_at_m,
             -50.0,
             50.0,
-            "vision.stereo.cameras.look_at_m (-50…50)",
+            "vision.stereo.cameras.look_at_m",
         )?;
         let d: f64 = (0..3)
             .map(|i| (self.look_at_m[i] - self.position_m[i]).powi(2))
@@ -229,16 +229,9 @@ impl CameraConfig {
             (self.look_at_m[0] - self.position_m[0]).hypot(self.look_at_m[1] - self.position_m[1]);
         // The image's x axis is horizontal: the optical axis may not be vertical.
         if d < 0.1 || horizontal < 1e-3 * d {
-            return Err(ConfigError::Inconsistent(
-                "vision.stereo.cameras.look_at_m (at least 0.1 m away, not straight down or up)",
-            ));
+            return Err(ConfigError::Inconsistent("vision.stereo.cameras.look_at_m"));
         }
-        check(
-            self.focal_px,
-            10.0,
-            1e5,
-            "vision.stereo.cameras.focal_px (10…100000)",
-        )?;
+        check(self.focal_px, 10.0, 1e5, "vision.stereo.cameras.focal_px")?;
         if self
             .resolution_px
             .iter()
@@ -252,19 +245,19 @@ impl CameraConfig {
             self.pixel_noise_px,
             0.0,
             50.0,
-            "vision.stereo.cameras.pixel_noise_px (0…50)",
+            "vision.stereo.cameras.pixel_noise_px",
         )?;
         check(
             self.clock_offset_us,
             -5000.0,
             5000.0,
-            "vision.stereo.cameras.clock_offset_us (-5000…5000)",
+            "vision.stereo.cameras.clock_offset_us",
         )?;
         check(
             self.exposure_us,
             0.0,
             5000.0,
-            "vision.stereo.cameras.exposure_us (0…5000)",
+            "vision.stereo.cameras.exposure_us",
         )?;
         Ok(())
     }
