@@ -10,10 +10,10 @@ PY := $(VENV)/bin/python
 PIP := $(VENV)/bin/pip
 THUMB := thumbv7em-none-eabihf
 CARGO ?= cargo
-# The firmware's flash budget, bytes: 108 KiB, a guard above today's 105,320 B (issue 16's
-# goal, 64 KiB = 65536, is not met yet: docs/firmware.md). scripts/firmware_budget.sh also
-# checks static RAM (16 KiB) and that no panic symbol is linked.
-FIRMWARE_FLASH_BUDGET := 110592
+# The firmware's flash budget, bytes: the measured 84,452 B + 2 % (issue 16's goal, 64 KiB =
+# 65536, is not met: docs/firmware.md). scripts/firmware_budget.sh also checks static RAM
+# (16 KiB) and that no panic symbol is linked.
+FIRMWARE_FLASH_BUDGET := 86140
 
 .PHONY: demo test setup venv thumb qemu rust-checks firmware python-build python-test bench
 

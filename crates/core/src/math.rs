@@ -6,9 +6,58 @@
 use nalgebra::{Matrix3, RealField, Vector2, Vector3};
 
 /// A floating-point scalar the core can run on: `f32` or `f64`.
-pub trait Real: RealField + Copy + Default + core::fmt::Debug {}
-impl Real for f32 {}
-impl Real for f64 {}
+///
+/// The integer conversions are direct (`as`), never through `f64`: the Cortex-M4F has a
+/// single-precision FPU only, and an `f64` step links the soft-float routines into the
+/// firmware (docs/firmware.md).
+pub trait Real: RealField + Copy + Default + core::fmt::Debug {
+    /// `n` rounded to the nearest scalar (exact below 2²⁴ in `f32`, 2⁵³ in `f64`).
+    fn of_u64(n: u64) -> Self;
+    /// Truncated toward zero, saturating; NaN gives 0 (`as`).
+    fn as_i64(self) -> i64;
+    /// Truncated toward zero, saturating; NaN and negatives give 0 (`as`).
+    fn as_u64(self) -> u64;
+}
+
+macro_rules! real_impl {
+    ($t:ty) => {
+        impl Real for $t {
+            #[inline(always)]
+            fn of_u64(n: u64) -> Self {
+                n as $t
+            }
+            #[inline(always)]
+            fn as_i64(self) -> i64 {
+                self as i64
+            }
+            #[inline(always)]
+            fn as_u64(self) -> u64 {
+                self as u64
+            }
+        }
+    };
+}
+real_impl!(f32);
+real_impl!(f64);
+
+/// Microseconds to seconds, `us · 10⁻⁶` in `T` (in `f64` the same operations as
+/// `us as f64 * 1e-6`).
+#[inline]
+pub fn secs_from_us<T: Real>(us: u64) -> T {
+    T::of_u64(us) * lit(1e-6)
+}
+
+/// Seconds to whole microseconds, rounded half up; NaN, negatives and zero give 0, and a
+/// value beyond `u64` saturates.
+#[inline]
+pub fn us_from_secs<T: Real>(s: T) -> u64 {
+    let us = s * lit(1e6) + lit(0.5);
+    if us.is_finite() && us > T::zero() {
+        us.as_u64()
+    } else {
+        0
+    }
+}
 
 /// A 3-vector in SI units; the frame is named where it is used (table frame T or robot frame M).
 pub type Vec3<T> = Vector3<T>;
@@ -90,4 +139,26 @@ pub fn hermite_root<T: Real>(x0: T, x1: T, d0: T, d1: T, target: T, max_iteratio
         s = next;
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn microsecond_conversions_round_and_refuse() {
+        assert_eq!(secs_from_us::<f64>(1_500_000), 1.5);
+        // In f64 the same operations as `us as f64 * 1e-6`.
+        for us in [0u64, 1, 999, 123_456_789, 1 << 40] {
+            assert_eq!(secs_from_us::<f64>(us), us as f64 * 1e-6);
+        }
+        assert_eq!(secs_from_us::<f32>(250_000), 0.25);
+        assert_eq!(us_from_secs(1.5e-6_f64), 2);
+        assert_eq!(us_from_secs(1.4e-6_f64), 1);
+        assert_eq!(us_from_secs(0.25_f32), 250_000);
+        assert_eq!(us_from_secs(-1.0_f64), 0);
+        assert_eq!(us_from_secs(f64::NAN), 0);
+        assert_eq!(us_from_secs(f32::INFINITY), 0);
+        assert_eq!(us_from_secs(1e30_f64), u64::MAX);
+    }
 }

@@ -263,7 +263,7 @@ impl<T: Real> Rollout<T> {
         let r2 = r * r;
         let mut prev = a.pos;
         for k in 1..=NET_CHORDS {
-            let tau = lit::<T>(f64::from(k) / f64::from(NET_CHORDS));
+            let tau = T::of_u64(u64::from(k)) / T::of_u64(u64::from(NET_CHORDS));
             let p = hermite_pos(a, b, h, tau);
             if tb.net_segment_distance_sq(&prev, &p) <= r2 {
                 return true;

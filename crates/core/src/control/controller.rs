@@ -8,7 +8,7 @@ use crate::ball::BallState;
 use crate::drive::{AxisDrivers, AxisOutput, DriveError};
 use crate::estimate::{Estimate, Estimator, Observation};
 use crate::frames::{robot_y_to_table, table_to_robot};
-use crate::math::{Real, Vec3, lit};
+use crate::math::{Real, Vec3, lit, secs_from_us, us_from_secs};
 use crate::motion::AxisState;
 use crate::plan::{PlanError, StrikeInput, StrikeTrajectory, plan_stop, plan_strike};
 use crate::predict::{BounceSelector, Direction, Plane, PredictOptions, predict_crossing};
@@ -235,7 +235,7 @@ impl<T: Real> Controller<T> {
 
     fn plan_time(&self, now_us: u64) -> T {
         // The difference is small (a plan lasts seconds), so f32 keeps µs resolution.
-        lit::<T>(now_us.saturating_sub(self.plan_t0_us) as f64 * 1e-6)
+        secs_from_us(now_us.saturating_sub(self.plan_t0_us))
     }
 
     fn commands(&self, now_us: u64, event: Option<ControlEvent>) -> Commands<T> {
@@ -439,11 +439,11 @@ impl<T: Real> Controller<T> {
         match planned {
             Ok((plan, s, kind, refined)) => {
                 self.fail_frames = 0;
-                let t_hit_us = now_us.saturating_add(micros(s.time_left_s));
+                let t_hit_us = now_us.saturating_add(us_from_secs(s.time_left_s));
                 // Hysteresis: a refinement (close in time) replaces the strike at once; a
                 // jump must persist for `reselect_frames` frames.
                 if let Some(cur) = self.strike {
-                    let jump = lit::<T>(t_hit_us.abs_diff(cur.t_hit_us) as f64 * 1e-6);
+                    let jump: T = secs_from_us(t_hit_us.abs_diff(cur.t_hit_us));
                     if jump > self.cfg.hysteresis_s {
                         self.jump_frames = self.jump_frames.saturating_add(1);
                         if self.jump_frames < self.cfg.reselect_frames {
@@ -636,7 +636,7 @@ impl<T: Real> Controller<T> {
                 predicted: false,
             };
         };
-        let t_us = now_us.saturating_add(micros(c.dt_s));
+        let t_us = now_us.saturating_add(us_from_secs(c.dt_s));
         Likely {
             pos_m: clamp(table_to_robot(&c.state.pos)),
             sigma_m: self.est.predict(t_us).ok().map(|e| e.pos_sigma_m),
@@ -695,16 +695,6 @@ impl<T: Real> Controller<T> {
     /// `true` once the ball is past the robot's end of the table (frame T).
     fn ball_passed(&self, ball: &BallState<T>) -> bool {
         ball.pos.y < -self.cfg.model.table.half_length_m - lit::<T>(0.3)
-    }
-}
-
-/// Seconds to whole microseconds (non-negative, saturating; `as` saturates too).
-fn micros<T: Real>(s: T) -> u64 {
-    let us = crate::math::to_f64(s) * 1e6 + 0.5;
-    if us.is_finite() && us > 0.0 {
-        us as u64
-    } else {
-        0
     }
 }
 

@@ -131,7 +131,7 @@ fn write_micro<T: Real, W: Write>(out: &mut W, x: T) -> core::fmt::Result {
     }
     let micro = (x * lit(1.0e6)).round();
     // |micro| < 1e15: exact in f64 and in i64 (`as` saturates, never panics).
-    let m = crate::math::to_f64(micro) as i64;
+    let m = micro.as_i64();
     if m < 0 {
         out.write_char('-')?;
     }

@@ -23,7 +23,7 @@
 use super::init::{Frames, MAX_FIT_FRAMES};
 use super::observation::Observation;
 use crate::ball::{BallParams, BallState, BounceParams, flight};
-use crate::math::{Real, Vec2, Vec3, lit};
+use crate::math::{Real, Vec2, Vec3, lit, secs_from_us};
 
 /// Smallest incoming normal speed whose bounce teaches the restitution, m/s.
 const MIN_VZ_IN_M_S: f64 = 0.8;
@@ -267,7 +267,7 @@ fn line_fit<T: Real>(
     var: &Vec3<T>,
     skip: &[bool],
 ) -> Option<LineFit<T>> {
-    let t0 = lit::<T>(t0_us as f64 * 1e-6);
+    let t0 = secs_from_us::<T>(t0_us);
     let used = || {
         (0..frames.len())
             .filter(|&i| !skip.get(i).copied().unwrap_or(true))
@@ -283,7 +283,7 @@ fn line_fit<T: Real>(
         let (mut sw, mut st, mut stt, mut sy, mut sty) =
             (T::zero(), T::zero(), T::zero(), T::zero(), T::zero());
         for (_, o) in used() {
-            let t = lit::<T>(o.t_us as f64 * 1e-6) - t0;
+            let t = secs_from_us::<T>(o.t_us) - t0;
             let w = T::one() / pick(&frame_var(o));
             let y = pick(&o.pos) - lit::<T>(0.5) * pick(acc) * t * t;
             sw += w;
@@ -307,7 +307,7 @@ fn line_fit<T: Real>(
     let vel_var = Vec3::new(fx.2, fy.2, fz.2);
     let (mut chi2, mut worst, mut worst_z2) = (T::zero(), 0usize, T::zero());
     for (i, o) in used() {
-        let t = lit::<T>(o.t_us as f64 * 1e-6) - t0;
+        let t = secs_from_us::<T>(o.t_us) - t0;
         let r = o.pos - (p0 + vel * t + acc * (lit::<T>(0.5) * t * t));
         let fv = frame_var(o);
         let z2 = r.x * r.x / fv.x + r.y * r.y / fv.y + r.z * r.z / fv.z;

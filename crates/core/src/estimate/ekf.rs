@@ -9,7 +9,7 @@ use super::noise::{MeasurementNoise, NOISE_GATE_FACTOR};
 use super::observation::Observation;
 use super::params::EstimatorParams;
 use crate::ball::{BallModel, BallState, Event, Rollout, RolloutOptions};
-use crate::math::{Real, Vec3, finite3, lit, to_f64};
+use crate::math::{Real, Vec3, finite3, lit, secs_from_us, us_from_secs};
 use nalgebra::{Matrix3, SMatrix};
 
 /// Cap on the propagation sub-steps between two frames (or of one
@@ -57,16 +57,6 @@ pub(super) struct LearnPending<T: Real> {
     pub(super) spin_cov: nalgebra::Matrix3<T>,
 }
 
-/// Seconds to whole microseconds (saturating; NaN and negatives give 0).
-pub(super) fn to_us<T: Real>(s: T) -> u64 {
-    let us = to_f64(s) * 1e6 + 0.5;
-    if us.is_finite() && us > 0.0 {
-        us as u64
-    } else {
-        0
-    }
-}
-
 /// Finite state and a covariance with a finite, positive diagonal.
 pub(super) fn state_ok<T: Real>(x: &BallState<T>, p: &Mat9<T>) -> bool {
     finite3(&x.pos)
@@ -96,9 +86,9 @@ pub(super) fn propagate<T: Real>(
     if dt_us == 0 {
         return out;
     }
-    let sub_us = to_us(params.max_substep_s).max(1);
+    let sub_us = us_from_secs(params.max_substep_s).max(1);
     let n = dt_us.div_ceil(sub_us).clamp(1, MAX_SUBSTEPS);
-    let h = lit::<T>(dt_us as f64 * 1e-6) / lit::<T>(n as f64);
+    let h = secs_from_us::<T>(dt_us) / T::of_u64(n);
     let q = process_noise(h, params.accel_noise_psd, params.spin_noise_psd);
     let ball = &model.ball;
     let dwell = model.bounce.dwell_s;
@@ -116,7 +106,7 @@ pub(super) fn propagate<T: Real>(
     let mut pm = *p;
     // At most n steps; each iteration takes one (a terminal event restarts the rollout).
     while done < n32 {
-        let t_start = lit::<T>(f64::from(done)) * h;
+        let t_start = T::of_u64(u64::from(done)) * h;
         let dwell_before = ro.dwell_left_s();
         let Some(smp) = ro.next() else { break };
         if matches!(smp.event, Some(Event::StepLimit)) {
@@ -133,7 +123,7 @@ pub(super) fn propagate<T: Real>(
                         Vec3::new(at(&pm, k, k), at(&pm, k + 1, k + 1), at(&pm, k + 2, k + 2))
                     };
                     out.bounce_in = Some(LearnPending {
-                        takeoff_us: to_us(t_s + dwell),
+                        takeoff_us: us_from_secs(t_s + dwell),
                         before,
                         vel_var: diag(3),
                         spin_cov: pm.fixed_view::<3, 3>(6, 6).into_owned(),
@@ -149,7 +139,7 @@ pub(super) fn propagate<T: Real>(
                 pm = f_post * pm * f_post.transpose() + q;
                 if out.bounce.is_none() {
                     // Relative to the start of the propagation.
-                    let t_us = to_us(t_s);
+                    let t_us = us_from_secs(t_s);
                     out.bounce = Some(BounceSeen {
                         t_us,
                         pos: before.pos,
@@ -170,7 +160,7 @@ pub(super) fn propagate<T: Real>(
             let left = ro.dwell_left_s();
             ro = Rollout::new_unchecked(
                 prev,
-                lit::<T>(f64::from(done)) * h,
+                T::of_u64(u64::from(done)) * h,
                 model,
                 opts(n32 - done),
             )

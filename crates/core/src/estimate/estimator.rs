@@ -9,7 +9,7 @@
 //!   gate on the NIS; re-initialisation after `reinit_after` rejections in a row.
 
 use super::bounce_learning::{BounceLearning, BounceSample, fit_takeoff};
-use super::ekf::{LearnPending, Track, ekf_update, propagate, state_ok, to_us, widen_for_bounce};
+use super::ekf::{LearnPending, Track, ekf_update, propagate, state_ok, widen_for_bounce};
 use super::error::EstimateError;
 use super::init::{Frames, residual_variance, robust_fit};
 use super::jacobian::{Mat9, at, set};
@@ -19,7 +19,7 @@ use super::params::{EstimatorParams, MIN_INIT_FRAMES};
 use super::quality::Quality;
 use super::spin_prior::SpinPrior;
 use crate::ball::{BallModel, BallState};
-use crate::math::{Real, Vec3, lit};
+use crate::math::{Real, Vec3, lit, secs_from_us, us_from_secs};
 
 /// A rejection this soon after a bounce in the propagation widens the bounce's covariance
 /// to the real-table spread, µs (60 ms: the frames that see the take-off).
@@ -356,7 +356,7 @@ impl<T: Real, const N: usize> Estimator<T, N> {
     }
 
     fn max_gap_us(&self) -> u64 {
-        to_us(self.params.max_gap_s)
+        us_from_secs(self.params.max_gap_s)
     }
 
     /// Ends the track; only frames after `since_us` may start the next one. The flight's
@@ -542,7 +542,7 @@ impl<T: Real, const N: usize> Estimator<T, N> {
         } else {
             -(new.pos.z - r) / vz
         };
-        let t_touch = t_us.checked_sub(to_us(-tau))?;
+        let t_touch = t_us.checked_sub(us_from_secs(-tau))?;
         if t_touch <= t_old {
             return None;
         }
@@ -605,7 +605,7 @@ impl<T: Real, const N: usize> Estimator<T, N> {
             // MuJoCo: on the first rejection soon after the bounce, widen the covariance to
             // the real-table spread (once per bounce) and try the frame again.
             track.bounce = Some((b, true));
-            let dt = lit::<T>(obs.t_us.saturating_sub(b.t_us) as f64 * 1e-6);
+            let dt = secs_from_us::<T>(obs.t_us.saturating_sub(b.t_us));
             track.p += widen_for_bounce(&self.params, dt);
             (accepted, nis) = ekf_update(track, obs, &self.params, &mut self.noise, false)?;
         }

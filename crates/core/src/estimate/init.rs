@@ -5,7 +5,7 @@ use super::jacobian::{Mat9, set};
 use super::observation::Observation;
 use super::params::EstimatorParams;
 use crate::ball::BallState;
-use crate::math::{Real, Vec3, lit};
+use crate::math::{Real, Vec3, lit, secs_from_us};
 use nalgebra::{Matrix3, Vector3};
 
 /// Most frames an initial fit takes (the bound of [`EstimatorParams::init_frames`]).
@@ -15,14 +15,14 @@ pub(crate) const MAX_FIT_FRAMES: usize = 32;
 const MAX_SPEED_M_S: f64 = 50.0;
 
 /// The upper `p = 0.999` quantile of χ² with `k` degrees of freedom (Wilson–Hilferty).
-pub(crate) fn chi2_999(k: usize) -> f64 {
+pub(crate) fn chi2_999<T: Real>(k: usize) -> T {
     if k == 0 {
-        return 0.0;
+        return T::zero();
     }
-    let k = k as f64;
-    let z = 3.0902; // standard normal quantile of 0.999
-    let c = 2.0 / (9.0 * k);
-    let m = 1.0 - c + z * nalgebra::ComplexField::sqrt(c);
+    let k = T::of_u64(k as u64);
+    let z = lit::<T>(3.0902); // standard normal quantile of 0.999
+    let c = lit::<T>(2.0) / (lit::<T>(9.0) * k);
+    let m = T::one() - c + z * c.sqrt();
     k * m * m * m
 }
 
@@ -98,13 +98,13 @@ impl<T: Real> Basis<T> {
     fn new(first: &Observation<T>, newest: &Observation<T>) -> Option<Self> {
         let span_us = newest.t_us.checked_sub(first.t_us)?;
         (span_us > 0).then(|| Self {
-            span: lit::<T>(span_us as f64 * 1e-6),
+            span: secs_from_us(span_us),
             t_newest_us: newest.t_us,
         })
     }
 
     fn phi(&self, o: &Observation<T>) -> Vector3<T> {
-        let tau = -lit::<T>(self.t_newest_us.saturating_sub(o.t_us) as f64 * 1e-6) / self.span;
+        let tau = -secs_from_us::<T>(self.t_newest_us.saturating_sub(o.t_us)) / self.span;
         Vector3::new(T::one(), tau, lit::<T>(0.5) * tau * tau)
     }
 }
@@ -186,7 +186,7 @@ pub(crate) fn fit<T: Real>(
             chi2 += r * r / *fv.get(i)?;
         }
     }
-    let bound = lit::<T>(chi2_999(3 * (used - 3)));
+    let bound = chi2_999::<T>(3 * (used - 3));
     let score = chi2 / bound;
     if !score.is_finite() || score > T::one() {
         return None;
@@ -331,8 +331,8 @@ mod tests {
     #[test]
     fn chi2_quantiles() {
         // Tabulated: χ²₀.₉₉₉(3) = 16.27, (6) = 22.46, (30) = 59.70.
-        assert!((chi2_999(3) - 16.27).abs() < 0.3);
-        assert!((chi2_999(6) - 22.46).abs() < 0.3);
-        assert!((chi2_999(30) - 59.70).abs() < 0.3);
+        assert!((chi2_999::<f64>(3) - 16.27).abs() < 0.3);
+        assert!((chi2_999::<f64>(6) - 22.46).abs() < 0.3);
+        assert!((chi2_999::<f64>(30) - 59.70).abs() < 0.3);
     }
 }

@@ -231,10 +231,11 @@ pub(crate) fn fuzzy_select<T: Real>(
 /// Steps of `dt` from `t0` to `t1` and a little more, capped.
 pub(crate) fn steps_between<T: Real>(t0: T, t1: T, dt: T, cap: u32) -> usize {
     let n = ((t1 - t0) / dt).ceil() + lit::<T>(4.0);
-    let cap_t = lit::<T>(f64::from(cap));
+    let cap_t = T::of_u64(u64::from(cap));
     let n = n.max(T::zero()).min(cap_t);
-    // n is a small non-negative integer-valued scalar: the conversion is exact.
-    crate::math::to_f64(n) as usize
+    // n is a small non-negative integer-valued scalar (at most `cap`, a `u32`): the
+    // conversions are exact.
+    n.as_u64() as usize
 }
 
 /// Stage 2 on the points `pts`: the full check, (F1, F2, F3), the decision with the
