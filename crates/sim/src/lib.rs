@@ -26,6 +26,7 @@
 //! - [`trace`]: one trial recorded tick by tick (ball, frames, planned and executed axes,
 //!   the strike selection) for plots.
 
+pub mod bridge;
 pub mod config;
 pub mod drive;
 pub mod files;

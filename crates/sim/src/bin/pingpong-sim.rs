@@ -71,6 +71,86 @@ enum Command {
     /// Derives stage 1's optimal region from the training rally states (`docs/strike.md`,
     /// "The derived region") and prints it.
     DeriveRegion(DeriveArgs),
+    /// Passes wire frames from a vision system on UDP to a microcontroller on a serial line,
+    /// and its replies back (docs/wire.md, "The bridge"); until Ctrl-C.
+    Bridge(BridgeArgs),
+}
+
+#[derive(Args, Debug)]
+struct BridgeArgs {
+    /// The UDP address to listen on for the vision system's frames (e.g. 0.0.0.0:5005).
+    #[arg(long, value_name = "ADDR")]
+    udp: std::net::SocketAddr,
+    /// The serial device of the microcontroller (e.g. /dev/ttyACM0).
+    #[arg(long, value_name = "DEV")]
+    serial: PathBuf,
+    /// Where the microcontroller's replies go (default: the address of the last datagram
+    /// with an accepted frame).
+    #[arg(long = "reply-to", value_name = "ADDR")]
+    reply_to: Option<std::net::SocketAddr>,
+    /// The serial line's speed, baud.
+    #[arg(long, default_value_t = 115_200, value_parser = parse_baud)]
+    baud: u32,
+}
+
+fn parse_baud(s: &str) -> Result<u32, String> {
+    let b: u32 = s.parse().map_err(|e| format!("{e}"))?;
+    if pingpong_sim::bridge::BAUDS.contains(&b) {
+        Ok(b)
+    } else {
+        Err(format!("one of {:?}", pingpong_sim::bridge::BAUDS))
+    }
+}
+
+/// Set by Ctrl-C while a bridge runs: it stops and prints its counters.
+static BRIDGE_STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+/// A bridge runs (Ctrl-C stops it instead of exiting at once).
+static BRIDGING: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+fn bridge(a: &BridgeArgs) -> Result<(), CliError> {
+    use std::sync::atomic::Ordering;
+    let b = pingpong_sim::bridge::Bridge::open(a.udp, &a.serial, a.baud, a.reply_to)
+        .map_err(CliError::Bridge)?;
+    let at = b.local_addr().map_err(CliError::Bridge)?;
+    eprintln!(
+        "bridge: UDP {at} <-> serial {} at {} baud; replies to {}",
+        a.serial.display(),
+        a.baud,
+        a.reply_to
+            .map_or("the last sender".to_string(), |r| r.to_string())
+    );
+    BRIDGING.store(true, Ordering::SeqCst);
+    let s = b
+        .run(&BRIDGE_STOP, &|line: &str| eprintln!("{line}"))
+        .map_err(CliError::Bridge)?;
+    let c = |c: &pingpong_wire::Counters| {
+        format!(
+            "{} accepted, {} refused (bad CRC {}, too long {}, bad version {}, unknown kind {}, \
+             truncated {}, malformed {}, config {}, protocol {})",
+            c.accepted,
+            c.refused(),
+            c.bad_crc,
+            c.too_long,
+            c.bad_version,
+            c.unknown_kind,
+            c.truncated,
+            c.malformed,
+            c.config,
+            c.protocol
+        )
+    };
+    eprintln!(
+        "bridge: {} datagrams; UDP frames {}; serial frames {}; {} frames to the MCU, {} \
+         datagrams to the peer, {} unrouted",
+        s.datagrams,
+        c(&s.udp),
+        c(&s.serial),
+        s.to_serial,
+        s.to_udp,
+        s.unrouted
+    );
+    // Stopped by Ctrl-C: the shell's 130, as the other commands.
+    std::process::exit(130)
 }
 
 #[derive(Args, Debug)]
@@ -311,6 +391,7 @@ enum CliError {
     Threads(String),
     AllFailed(String),
     Usage(&'static str),
+    Bridge(pingpong_sim::bridge::BridgeError),
 }
 
 impl std::fmt::Display for CliError {
@@ -325,6 +406,7 @@ impl std::fmt::Display for CliError {
             CliError::Threads(e) => write!(f, "thread pool: {e}"),
             CliError::Usage(e) => write!(f, "{e}"),
             CliError::AllFailed(e) => write!(f, "every trial failed; the first: {e}"),
+            CliError::Bridge(e) => write!(f, "bridge: {e}"),
         }
     }
 }
@@ -685,6 +767,10 @@ fn main() -> ExitCode {
     // Ctrl-C: no output is left half-written (they are temporary files until the end), and the
     // temporaries go too; one line and the shell's 130.
     let _ = ctrlc::set_handler(|| {
+        if BRIDGING.load(std::sync::atomic::Ordering::SeqCst) {
+            BRIDGE_STOP.store(true, std::sync::atomic::Ordering::SeqCst);
+            return;
+        }
         pingpong_sim::files::remove_temporaries();
         eprintln!("pingpong-sim: interrupted");
         std::process::exit(130);
@@ -693,6 +779,7 @@ fn main() -> ExitCode {
         Command::Trials(a) => trials(a, &cfg, cli.config.as_deref()),
         Command::Rally(a) => rally(a, &cfg, cli.config.as_deref()),
         Command::DeriveRegion(a) => derive(a, &cfg),
+        Command::Bridge(a) => bridge(a),
     });
     match r {
         Ok(()) => ExitCode::SUCCESS,
