@@ -67,7 +67,8 @@ pub fn refine_strike<T: Real>(
                     .select
                     .exact
                     .with_flight(flight)
-                    .with_initial_velocity(Some(out));
+                    .with_initial_velocity(Some(out))
+                    .with_landing_jacobian(false);
                 match outgoing_velocity_exact(&req, &physics, opts) {
                     Ok(shot) => out = shot.velocity,
                     // Not converged from the spin-free solution: keep it.

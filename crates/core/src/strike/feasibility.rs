@@ -117,7 +117,7 @@ pub(crate) struct Shot<T: Real> {
     pub(crate) flight_time_s: T,
     pub(crate) method: OutgoingMethod,
     /// The exact solver's landing velocity and ∂(x_L, y_L, |v_xy,L|)/∂v0 (`None` from the
-    /// paper's method).
+    /// paper's method, and unless [`Ctx::landing_jacobian`]).
     #[cfg_attr(not(feature = "margin"), allow(dead_code))]
     pub(crate) landing_jacobian: Option<(Vec3<T>, Mat3<T>)>,
 }
@@ -132,6 +132,9 @@ pub(crate) struct Ctx<'a, T: Real> {
     pub(crate) physics: ShotPhysics<T>,
     pub(crate) penalty: RegionPenalty,
     pub(crate) reach: &'a dyn Reach<T>,
+    /// Ask the exact solver for its landing sensitivities ([`Shot::landing_jacobian`]; the
+    /// margin strategy's).
+    pub(crate) landing_jacobian: bool,
 }
 
 impl<T: Real> Ctx<'_, T> {
@@ -211,13 +214,14 @@ impl<T: Real> Ctx<'_, T> {
                 let opts = match guess {
                     Some(v) => self.params.exact.with_initial_velocity(Some(v)),
                     None => self.params.exact,
-                };
+                }
+                .with_landing_jacobian(self.landing_jacobian);
                 match outgoing_velocity_exact(&req, &self.physics, opts) {
                     Ok(s) => Ok(Shot {
                         velocity: s.velocity,
                         flight_time_s: s.landing.flight_time_s,
                         method: OutgoingMethod::Exact,
-                        landing_jacobian: Some((s.landing.velocity, s.landing_jacobian)),
+                        landing_jacobian: s.landing_jacobian.map(|j| (s.landing.velocity, j)),
                     }),
                     Err(StrikeError::NotConverged(_)) if self.params.fallback_to_paper => paper(),
                     Err(e) => Err(e),
@@ -355,6 +359,7 @@ pub fn check_strike_point<T: Real>(
         physics: ShotPhysics::from_ball(&model.ball),
         penalty: RegionPenalty::default(),
         reach,
+        landing_jacobian: false,
     };
     let s = ctx
         .check_full(point, StrikeSource::Crossing, None)

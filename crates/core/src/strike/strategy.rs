@@ -234,6 +234,7 @@ pub fn evaluate_strike<T: Real>(
         physics: ShotPhysics::from_ball(&model.ball),
         penalty,
         reach,
+        landing_jacobian: matches!(strategy, Strategy::Margin(_)),
     };
     let mut tables = StrikeTables {
         bounce: cands.bounce,

@@ -309,6 +309,10 @@ pub struct ExactOptions<T: Real> {
     /// Newton's start; `None` (default): the paper's solution (its reduced form). A close
     /// guess (e.g. extrapolated from the solutions at neighbouring hit points) saves flights.
     pub initial_velocity: Option<Vec3<T>>,
+    /// Return [`ExactShot::landing_jacobian`] (default `true`). Without it, a trial step
+    /// that converges is flown without the sensitivities (about a third of the cost of a
+    /// flight with them); the velocity found is the same, bit for bit.
+    pub landing_jacobian: bool,
 }
 
 impl<T: Real> Default for ExactOptions<T> {
@@ -323,6 +327,7 @@ impl<T: Real> Default for ExactOptions<T> {
             max_speed_mps: lit(20.0),
             accept_unconverged: false,
             initial_velocity: None,
+            landing_jacobian: true,
         }
     }
 }
@@ -385,6 +390,13 @@ impl<T: Real> ExactOptions<T> {
         self
     }
 
+    /// Asks for [`ExactShot::landing_jacobian`] or not.
+    #[must_use]
+    pub fn with_landing_jacobian(mut self, yes: bool) -> Self {
+        self.landing_jacobian = yes;
+        self
+    }
+
     fn validate(&self) -> Result<(), StrikeError> {
         self.flight.validate()?;
         if let Some(v) = &self.initial_velocity {
@@ -409,8 +421,8 @@ pub struct ExactShot<T: Real> {
     pub status: SolveStatus,
     /// The sensitivities of the landing to the outgoing velocity at `velocity`, rows
     /// ∂(x_L, y_L, |v_xy,L|)/∂v0 (the Newton Jacobian, landing time moving with v0), s and
-    /// dimensionless.
-    pub landing_jacobian: Matrix3<T>,
+    /// dimensionless; `None` unless [`ExactOptions::landing_jacobian`].
+    pub landing_jacobian: Option<Matrix3<T>>,
 }
 
 /// The exact desired outgoing velocity: shoots through the real flight.
@@ -473,8 +485,15 @@ pub fn outgoing_velocity_exact<T: Real>(
         },
     };
     let speed_error = StrikeError::Infeasible("required outgoing speed exceeds max_speed_mps");
-    let eval = |v0: Vec3<T>| -> Result<Iterate<T>, StrikeError> {
-        let (landing, end) = fly::<T, true>(&p0, &v0, physics, &opts.flight)?;
+    // The flight's state does not depend on the sensitivities carried with it: an iterate
+    // flown without them and again with them has the same landing, bit for bit. They are
+    // flown for the start and for an iterate that a Newton step starts from.
+    let eval = |v0: Vec3<T>, sens: bool| -> Result<Iterate<T>, StrikeError> {
+        let (landing, end) = if sens {
+            fly::<T, true>(&p0, &v0, physics, &opts.flight)?
+        } else {
+            fly::<T, false>(&p0, &v0, physics, &opts.flight)?
+        };
         let f = residual(&landing, &req.land_xy_m, speed);
         let tf = landing.flight_time_s;
         let merit = f.x * f.x + f.y * f.y + f.z * f.z * tf * tf;
@@ -482,11 +501,12 @@ pub fn outgoing_velocity_exact<T: Real>(
             v0,
             landing,
             end,
+            sens,
             f,
             merit,
         })
     };
-    let mut cur = eval(v0)?;
+    let mut cur = eval(v0, true)?;
     let mut iterations = 0;
     let max_step = lit::<T>(5.0);
     let converged = |f: &Vec3<T>| {
@@ -504,6 +524,9 @@ pub fn outgoing_velocity_exact<T: Real>(
             break;
         }
         iterations += 1;
+        if !cur.sens {
+            cur = eval(cur.v0, true)?;
+        }
         let jac = landing_jacobian(&cur.landing, &cur.end, physics);
         let Some(step) = crate::linalg::lu_solve(&jac, &(-cur.f)) else {
             return Err(StrikeError::NotConverged(
@@ -519,7 +542,7 @@ pub fn outgoing_velocity_exact<T: Real>(
         // Backtracking: halve the Newton step until the merit drops (bounded).
         let mut accepted = None;
         for _ in 0..12 {
-            match eval(cur.v0 + step) {
+            match eval(cur.v0 + step, false) {
                 Ok(trial) if trial.merit < cur.merit => {
                     accepted = Some(trial);
                     break;
@@ -557,13 +580,20 @@ pub fn outgoing_velocity_exact<T: Real>(
             _ => return Err(StrikeError::Infeasible("net in the way")),
         }
     }
-    let (v0, landing) = (cur.v0, cur.landing);
+    let jacobian = if opts.landing_jacobian {
+        if !cur.sens {
+            cur = eval(cur.v0, true)?;
+        }
+        Some(landing_jacobian(&cur.landing, &cur.end, physics))
+    } else {
+        None
+    };
     Ok(ExactShot {
-        velocity: v0,
-        landing,
+        velocity: cur.v0,
+        landing: cur.landing,
         iterations,
         status,
-        landing_jacobian: landing_jacobian(&cur.landing, &cur.end, physics),
+        landing_jacobian: jacobian,
     })
 }
 
@@ -571,7 +601,9 @@ pub fn outgoing_velocity_exact<T: Real>(
 pub(crate) struct Iterate<T: Real> {
     v0: Vec3<T>,
     landing: Landing<T>,
+    /// The flow at the landing; its sensitivities only when `sens`.
     end: Flow<T>,
+    sens: bool,
     /// F(v0).
     f: Vec3<T>,
     /// |F_x|² + |F_y|² + (t_f F_v)², m².

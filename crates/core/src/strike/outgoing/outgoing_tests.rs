@@ -508,3 +508,36 @@ fn a_warm_start_saves_iterations() {
         Err(StrikeError::InvalidInput(_))
     ));
 }
+
+#[test]
+fn without_the_landing_jacobian_the_answer_is_the_same_bit_for_bit() {
+    // Trial steps flown without the sensitivities (ExactOptions::landing_jacobian false)
+    // land where the same steps with them land: every answer, iteration count and error is
+    // the same, with spin and from warm starts too; only the Jacobian is left out.
+    let phys = ShotPhysics::<f64>::default();
+    let mut rng = Rng(0x5eed_0016);
+    let mut solved = 0;
+    for case in 0..300 {
+        let r = random_request(&mut rng);
+        let spin = Vec3::new(rng.range(-80.0, 80.0), rng.range(-20.0, 20.0), 0.0);
+        let start = (case % 2 == 1).then(|| Vec3::new(rng.range(-1.0, 1.0), 5.0, 2.5));
+        let opts = ExactOptions::default()
+            .with_spin(spin)
+            .with_initial_velocity(start);
+        let with = outgoing_velocity_exact(&r, &phys, opts);
+        let without = outgoing_velocity_exact(&r, &phys, opts.with_landing_jacobian(false));
+        match (with, without) {
+            (Ok(a), Ok(b)) => {
+                assert!(a.landing_jacobian.is_some() && b.landing_jacobian.is_none());
+                assert_eq!(
+                    (a.velocity, a.landing, a.iterations, a.status),
+                    (b.velocity, b.landing, b.iterations, b.status),
+                    "case {case}"
+                );
+                solved += 1;
+            }
+            (a, b) => assert_eq!(a.map(|_| ()), b.map(|_| ()), "case {case}"),
+        }
+    }
+    assert!(solved >= 200, "{solved}");
+}
