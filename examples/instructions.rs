@@ -3,7 +3,8 @@
 //! updates (f64) on copies of the tracked estimator, and N predictions to the strike plane.
 //! The difference between two runs with different N divided by the difference in N gives
 //! the instructions of one update plus one prediction; `update`/`predict` alone with a
-//! second argument; `plan` times N strike plans.
+//! second argument; `plan` times N strike plans; `tick` N frame ticks of the control bench's
+//! controller mid-approach (`benches/control.rs`: the same ball, frames and state).
 use pingpong::core::ball::BallModel;
 use pingpong::core::estimate::{Estimator, EstimatorParams, Observation};
 use pingpong::core::math::Vec3;
@@ -29,6 +30,16 @@ fn main() {
             let _ = black_box(pingpong::core::control::replay::replay(
                 cfg, frames, 1000, &mut sink,
             ));
+        }
+        return;
+    }
+    if what == "tick" {
+        // The control bench's frame tick (benches/control.rs, f64): n ticks with a frame,
+        // each on a copy of the controller mid-approach.
+        let (ctl, now, f) = mid_approach();
+        for _ in 0..n {
+            let mut c = black_box(ctl.clone());
+            let _ = black_box(c.tick(black_box(now), black_box(Some(f)), false));
         }
         return;
     }
@@ -81,4 +92,40 @@ fn main() {
             ));
         }
     }
+}
+
+/// The control bench's controller (f64, default configuration) mid-approach: the tick time
+/// and frame of its next frame tick (`benches/control.rs`, `mid_approach`).
+fn mid_approach() -> (
+    pingpong::core::control::Controller<f64>,
+    u64,
+    Observation<f64>,
+) {
+    use pingpong::core::ball::{BallState, Rollout, RolloutOptions};
+    use pingpong::core::control::{Controller, ControllerConfig, Phase};
+    let s = BallState::new(
+        Vec3::new(0.1, 1.2, 0.40),
+        Vec3::new(-0.3, -5.0, 0.8),
+        Vec3::new(-20.0, 0.0, 5.0),
+    );
+    let opts = RolloutOptions::default().with_max_steps(1500);
+    let tr: Vec<Vec3<f64>> = Rollout::new(s, 0.0, &BallModel::<f64>::default(), opts)
+        .expect("valid")
+        .map(|x| x.state.pos)
+        .collect();
+    let t0_us = 5_000_000;
+    let frame = |k: usize| Observation::new(t0_us + k as u64 * 1000, tr[k]).expect("finite");
+    let mut c = Controller::new(ControllerConfig::<f64>::default()).expect("valid");
+    let mut approach_frames = 0;
+    for k in 0..tr.len() - 1 {
+        let f = k.is_multiple_of(10).then(|| frame(k));
+        let cmd = c.tick(t0_us + k as u64 * 1000, f, false);
+        if cmd.phase == Phase::Approach && f.is_some() {
+            approach_frames += 1;
+        }
+        if approach_frames >= 3 && (k + 1).is_multiple_of(10) {
+            return (c, t0_us + (k as u64 + 1) * 1000, frame(k + 1));
+        }
+    }
+    panic!("the controller never reached the approach");
 }

@@ -15,3 +15,6 @@ done
 base=$(count "$bin" 0 replay)
 full=$(count "$bin" 1 replay)
 echo "controller replay (f32, 2601 ticks at 1 kHz, 111 frames): $(( full - base )) instructions, $(( (full - base) / 2601 )) per tick on average"
+base=$(count "$bin" 0 tick)
+full=$(count "$bin" 20 tick)
+echo "controller frame tick (f64, the control bench's, mid-approach): $(( (full - base) / 20 )) instructions"
