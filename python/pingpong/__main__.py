@@ -63,24 +63,23 @@ def _positive_float(text: str) -> float:
     return v
 
 
-def _positive_int(text: str) -> int:
+def _int_in(text: str, lo: int, hi: int | None, what: str) -> int:
+    """An integer in ``[lo, hi)`` (no upper end when ``hi`` is None); ``what`` for the message."""
     try:
         v = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if v <= 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {v}")
+    if v < lo or (hi is not None and v >= hi):
+        raise argparse.ArgumentTypeError(f"must be {what}, got {v}")
     return v
+
+
+def _positive_int(text: str) -> int:
+    return _int_in(text, 1, None, "> 0")
 
 
 def _seed(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if not 0 <= v < 2**64:
-        raise argparse.ArgumentTypeError(f"must be in [0, 2**64), got {v}")
-    return v
+    return _int_in(text, 0, 2**64, "in [0, 2**64)")
 
 
 def _noise(text: str) -> float:
@@ -126,13 +125,7 @@ def _output_path(text: str) -> Path:
 
 
 def _index(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {v}")
-    return v
+    return _int_in(text, 0, None, ">= 0")
 
 
 def _ray_address(text: str) -> str:
@@ -158,6 +151,21 @@ _NO_PROGRESS_HELP = (
 )
 
 
+def _run_options(p: argparse.ArgumentParser, *names: str) -> None:
+    """The options the trial commands share (``states``, ``strategy``, ``seed``, ``config``,
+    ``no-progress``), added to ``p`` in the order given."""
+    options: dict[str, tuple[str, dict[str, Any]]] = {
+        "states": ("--states", {"type": _existing_file, "default": None, "help": "DeepMind state JSON (default: data/deepmind/rallies-1000.json)"}),
+        "strategy": ("--strategy", {"choices": ("fuzzy", "margin", "fixed-height", "virtual-plane"), "default": None, "help": "strike strategy (default: [strategy] name, fuzzy)"}),
+        "seed": ("--seed", {"type": _seed, "default": None, "help": "the run's seed (default: [sim] seed, 0)"}),
+        "config": ("--config", {"type": _existing_file, "default": None, "help": "TOML configuration (docs/config.md)"}),
+        "no-progress": ("--no-progress", {"action": "store_true", "help": _NO_PROGRESS_HELP}),
+    }
+    for n in names:
+        flag, kw = options[n]
+        p.add_argument(flag, **kw)
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="pingpong", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -168,22 +176,19 @@ def _parser() -> argparse.ArgumentParser:
         "demo",
         help="run the main job: a simulated match of real incoming balls per strategy, then prediction; summary and plots",
     )
-    d.add_argument("--states", type=_existing_file, default=None, help="DeepMind state JSON (default: data/deepmind/rallies-1000.json)")
+    _run_options(d, "states")
     d.add_argument("--limit", type=_positive_int, default=None, help="number of states (default: [demo] limit, 300)")
     d.add_argument("--seed", type=_seed, default=None, help="seed of the trials and of the prediction noise (default: [sim] seed, 0)")
     d.add_argument("--out", type=_output_path, default=Path("out"), help="folder for the PNGs (default out)")
-    d.add_argument("--config", type=_existing_file, default=None, help="TOML configuration (docs/config.md)")
-    d.add_argument("--no-progress", action="store_true", help=_NO_PROGRESS_HELP)
+    _run_options(d, "config", "no-progress")
 
     t = sub.add_parser("trials", help="closed-loop trials of one strategy; summary, optional JSON record")
-    t.add_argument("--states", type=_existing_file, default=None, help="DeepMind state JSON (default: data/deepmind/rallies-1000.json)")
+    _run_options(t, "states")
     t.add_argument("--limit", type=_positive_int, default=None, help="use the first N states (default: all)")
-    t.add_argument("--strategy", choices=("fuzzy", "margin", "fixed-height", "virtual-plane"), default=None, help="strike strategy (default: [strategy] name, fuzzy)")
-    t.add_argument("--seed", type=_seed, default=None, help="the run's seed (default: [sim] seed, 0)")
+    _run_options(t, "strategy", "seed")
     t.add_argument("--noise-mm", type=_noise, default=None, help="camera noise sigma per axis, mm, in [0, 500] (default: [vision] noise_mm, 2)")
     t.add_argument("--json", type=_output_path, default=None, metavar="OUT", help="write the summary and per-trial arrays to OUT")
-    t.add_argument("--config", type=_existing_file, default=None, help="TOML configuration (docs/config.md)")
-    t.add_argument("--no-progress", action="store_true", help=_NO_PROGRESS_HELP)
+    _run_options(t, "config", "no-progress")
 
     p = sub.add_parser("plan", help="one strike plan from home at rest: printed, optionally plotted")
     p.add_argument("--strike", type=_finite, nargs=3, required=True, metavar=("X", "Y", "Z"), help="strike position, m, frame M")
@@ -195,11 +200,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=_output_path, default=None, metavar="PNG", help="plot the X/Y/Z positions and speeds into PNG")
 
     r = sub.add_parser("trace", help="one closed-loop trial tick by tick: its record, and with --mcap a Foxglove log")
-    r.add_argument("--states", type=_existing_file, default=None, help="DeepMind state JSON (default: data/deepmind/rallies-1000.json)")
+    _run_options(r, "states")
     r.add_argument("--index", type=_index, default=0, help="the trial: row INDEX of the states, trial INDEX of the run (default 0)")
-    r.add_argument("--strategy", choices=("fuzzy", "margin", "fixed-height", "virtual-plane"), default=None, help="strike strategy (default: [strategy] name, fuzzy)")
-    r.add_argument("--seed", type=_seed, default=None, help="the run's seed (default: [sim] seed, 0)")
-    r.add_argument("--config", type=_existing_file, default=None, help="TOML configuration (docs/config.md)")
+    _run_options(r, "strategy", "seed", "config")
     r.add_argument("--mcap", type=_output_path, default=None, metavar="OUT", help="write the trial as MCAP for Foxglove (pip install '.[mcap]')")
 
     w = sub.add_parser("sweep", help="closed-loop trials over a grid of run configurations (docs/sweep.md); resumable")
@@ -208,7 +211,7 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--backend", choices=("local", "ray"), default="local", help="local: a thread per core (default); ray: Ray tasks (pip install '.[ray]')")
     w.add_argument("--address", type=_ray_address, default=None, metavar="auto|HOST:PORT", help="the Ray cluster (default: a local Ray started for the run)")
     w.add_argument("--workers", type=_positive_int, default=None, metavar="N", help="local: chunks run at once (default: one per core)")
-    w.add_argument("--no-progress", action="store_true", help=_NO_PROGRESS_HELP)
+    _run_options(w, "no-progress")
 
     q = sub.add_parser("plot", help="return-rate and landing figures from saved `trials --json` files")
     q.add_argument("--json", type=_existing_file, nargs="+", required=True, metavar="FILE", help="one or more trials JSON files")
@@ -281,21 +284,6 @@ def _states(parser: argparse.ArgumentParser, path: Path | None) -> tuple[Path, n
     return p, states
 
 
-def _jsonable(x: Any) -> Any:
-    """numpy arrays and scalars to lists / Python numbers; NaN and inf to None (strict JSON)."""
-    if isinstance(x, np.ndarray):
-        return _jsonable(x.tolist())
-    if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, np.generic):
-        return _jsonable(x.item())
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    return x
-
-
 def _print_summary(s: TrialSummary) -> None:
     from pingpong.sim import wilson_interval
 
@@ -346,7 +334,7 @@ def _trials(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
                 "strike_error_m": r.strike_error_m, "verdict": r.verdict, "miss_reason": r.miss_reason, "error": r.error,
             },
         }  # fmt: skip
-        _write(parser, args.json, json.dumps(_jsonable(record), indent=1, allow_nan=False) + "\n")
+        _write(parser, args.json, json.dumps(_files.jsonable(record), indent=1, allow_nan=False) + "\n")
         print(f"wrote {args.json}")
     return 0
 
@@ -597,8 +585,8 @@ def _eval_prediction(parser: argparse.ArgumentParser, args: argparse.Namespace) 
         print(ev.format_paper(table, args.observe_frames, z_note))
     if args.json is not None:
         per = args.json.with_suffix(".flights.jsonl")
-        _write(parser, per, "".join(json.dumps(_jsonable(r), allow_nan=False) + "\n" for r in records))
-        _write(parser, args.json, json.dumps(_jsonable(summary), indent=1, allow_nan=False) + "\n")
+        _write(parser, per, "".join(json.dumps(_files.jsonable(r), allow_nan=False) + "\n" for r in records))
+        _write(parser, args.json, json.dumps(_files.jsonable(summary), indent=1, allow_nan=False) + "\n")
         print(f"wrote {args.json} and {per}")
     if args.plot is not None:
         try:

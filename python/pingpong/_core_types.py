@@ -396,8 +396,8 @@ class DemoSectionDict(TypedDict):
 
 class RunConfigDict(TypedDict):
     """``parse_config``: every section, missing keys at their defaults. ``[estimator]`` (the
-    core's ``EstimatorParams``), ``[randomise]``, ``[ball]``, ``[paddle]``, ``[gantry]`` and
-    ``[referee]`` pass through by name (nested tables as dicts): a key added in Rust reaches
+    core's ``EstimatorParams``), ``[randomise]``, ``[ball]``, ``[paddle]``, ``[gantry]``,
+    ``[referee]`` and ``[controller]`` pass through by name (nested tables as dicts): a key added in Rust reaches
     Python unchanged."""
 
     sim: SimSectionDict
@@ -408,6 +408,7 @@ class RunConfigDict(TypedDict):
     paddle: dict[str, Any]
     gantry: dict[str, Any]
     referee: dict[str, Any]
+    controller: dict[str, Any]
     strategy: StrategySectionDict
     demo: DemoSectionDict
 

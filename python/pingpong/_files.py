@@ -13,12 +13,15 @@
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import stat
 import tempfile
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 #: Largest input file, bytes (as the Rust loaders).
 MAX_INPUT_BYTES = 256 * 1024 * 1024
@@ -103,8 +106,10 @@ def check_figure_path(path: Path) -> None:
 
 
 @contextlib.contextmanager
-def _atomic(path: Path) -> Iterator[Path]:
-    """A temporary path beside ``path`` (same suffix), renamed onto it on success."""
+def atomic(path: Path) -> Iterator[Path]:
+    """A temporary path beside ``path`` (same suffix, ``.pingpong-*``) for the block to write,
+    given the umask's permissions and renamed onto ``path`` when the block succeeds; removed
+    when it fails."""
     fd, tmp = tempfile.mkstemp(prefix=".pingpong-", suffix=path.suffix, dir=path.parent)
     os.close(fd)
     ok = False
@@ -127,7 +132,7 @@ def write_text(path: Path, text: str) -> None:
     Raises:
         OSError: the directory is not writable, the disk is full.
     """
-    with _atomic(Path(path)) as tmp:
+    with atomic(Path(path)) as tmp:
         with open(tmp, "w", encoding="utf-8") as f:
             f.write(text)
             f.flush()
@@ -138,5 +143,20 @@ def save_figure(fig: Any, path: Path, dpi: int) -> None:
     """``fig.savefig`` to ``path`` atomically, in the format of its suffix."""
     p = Path(path)
     check_figure_path(p)
-    with _atomic(p) as tmp:
+    with atomic(p) as tmp:
         fig.savefig(tmp, dpi=dpi, format=p.suffix.lower().lstrip("."))
+
+
+def jsonable(x: Any) -> Any:
+    """numpy arrays and scalars to lists / Python numbers; NaN and inf to None (strict JSON)."""
+    if isinstance(x, np.ndarray):
+        return jsonable(x.tolist())
+    if isinstance(x, dict):
+        return {str(k): jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [jsonable(v) for v in x]
+    if isinstance(x, np.generic):
+        return jsonable(x.item())
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x

@@ -1,6 +1,6 @@
 """The TOML configuration of ``python -m pingpong demo|trials --config FILE`` (``docs/config.md``).
 
-Ten sections, every key optional (missing keys keep the defaults of the simulated world and the
+Eleven sections, every key optional (missing keys keep the defaults of the simulated world and the
 controller)::
 
     [sim]
@@ -18,10 +18,11 @@ controller)::
 
     [estimator]         # every field of the core's EstimatorParams
     [randomise]         # the per-trial physics draws: enabled, scale, the widths
-    [ball]              # the truth ball's nominal physics; controller_model (the controller's ball model)
+    [ball]              # the truth ball's nominal physics
     [paddle]            # the world's paddle; [paddle.rubber]
     [gantry]            # home; [gantry.x] ... [gantry.p]: travel, speed, acceleration, [gantry.x.drive]
-    [referee]           # target_m (the controller aims at it), max_stroke_s
+    [referee]           # target_t (the controller aims at it), max_stroke_s
+    [controller]        # ball_model: default | truth | real-flights-125hz
 
     [strategy]
     name = "fuzzy"      # fuzzy | margin | fixed-height | virtual-plane
@@ -36,7 +37,7 @@ wrong types and out-of-range values raise ``ValueError`` naming the key (``visio
 The text is parsed and validated by the Rust side (``pingpong._core.parse_config``, serde over
 ``crates/sim/src/run_config.rs``): the same parser and checks as ``pingpong-sim --config FILE``;
 the dataclasses here are the typed view (``[estimator]``, ``[randomise]``, ``[ball]``,
-``[paddle]``, ``[gantry]`` and ``[referee]`` as read-only mappings of their keys, nested tables
+``[paddle]``, ``[gantry]``, ``[referee]`` and ``[controller]`` as read-only mappings of their keys, nested tables
 as nested mappings and arrays as tuples, so that a key added in Rust needs nothing here).
 """
 
@@ -160,7 +161,7 @@ class Config:
     estimator: Mapping[str, Any] = field(default_factory=lambda: _frozen(_DEFAULTS["estimator"]))
     #: ``[randomise]``: enabled, scale and the widths of the physics draws, read-only.
     randomise: Mapping[str, Any] = field(default_factory=lambda: _frozen(_DEFAULTS["randomise"]))
-    #: ``[ball]``: the truth ball's nominal physics and ``controller_model``, read-only.
+    #: ``[ball]``: the truth ball's nominal physics, read-only.
     ball: Mapping[str, Any] = field(default_factory=lambda: _frozen(_DEFAULTS["ball"]))
     #: ``[paddle]``: the world's paddle and its ``rubber``, read-only.
     paddle: Mapping[str, Any] = field(default_factory=lambda: _frozen(_DEFAULTS["paddle"]))
@@ -168,6 +169,8 @@ class Config:
     gantry: Mapping[str, Any] = field(default_factory=lambda: _frozen(_DEFAULTS["gantry"]))
     #: ``[referee]``: the landing target and the stroke time-out, read-only.
     referee: Mapping[str, Any] = field(default_factory=lambda: _frozen(_DEFAULTS["referee"]))
+    #: ``[controller]``: the controller's ``ball_model``, read-only.
+    controller: Mapping[str, Any] = field(default_factory=lambda: _frozen(_DEFAULTS["controller"]))
     strategy: StrategySection = field(default_factory=StrategySection)
     demo: DemoSection = field(default_factory=DemoSection)
 
@@ -278,6 +281,7 @@ def loads(text: str) -> Config:
         paddle=_frozen(d["paddle"]),
         gantry=_frozen(d["gantry"]),
         referee=_frozen(d["referee"]),
+        controller=_frozen(d["controller"]),
         strategy=StrategySection(name=t["name"], height_m=t["height_m"], plane_y_m=t["plane_y_m"]),
         demo=DemoSection(limit=m["limit"]),
     )

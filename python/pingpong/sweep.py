@@ -292,23 +292,9 @@ def run_chunk(states: np.ndarray, config_toml: str, first: int) -> dict[str, Any
 
     r = run_trials(states, config=_config.loads(config_toml), first_index=first, threads=1, chunk_size=len(states))
     return {
-        "summary": _jsonable(r.summary),
-        "trials": {name: _jsonable(getattr(r, name)) for name in _ARRAYS},
+        "summary": _files.jsonable(r.summary),
+        "trials": {name: _files.jsonable(getattr(r, name)) for name in _ARRAYS},
     }
-
-
-def _jsonable(x: Any) -> Any:
-    if isinstance(x, np.ndarray):
-        return _jsonable(x.tolist())
-    if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, np.generic):
-        return _jsonable(x.item())
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    return x
 
 
 def _chunk_record(chunk: Chunk, result: Mapping[str, Any]) -> dict[str, Any]:
@@ -543,7 +529,7 @@ def summary_json(result: SweepResult) -> str:
         "config": None if g.base is None else str(g.base),
         "cells": [{**c, "key": cell.key, "states": str(cell.states)} for c, cell in zip(result.cells, g.cells)],
     }
-    return json.dumps(_jsonable(doc), indent=1, allow_nan=False) + "\n"
+    return json.dumps(_files.jsonable(doc), indent=1, allow_nan=False) + "\n"
 
 
 def figure_paths(grid: Grid, out_dir: Path) -> list[Path]:

@@ -28,15 +28,14 @@ Channels (:data:`CHANNELS`):
 
 from __future__ import annotations
 
-import contextlib
 import json
 import math
-import os
-import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+from pingpong import _files
 
 if TYPE_CHECKING:
     from pingpong.sim import TrialTrace
@@ -131,25 +130,13 @@ def write_mcap(trace: TrialTrace, path: Path) -> Path:
     from foxglove import messages as m
 
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=".pingpong-", suffix=".mcap", dir=path.parent)
-    os.close(fd)
-    ok = False
-    try:
+    with _files.atomic(path) as tmp:
         ctx = foxglove.Context()
-        writer = foxglove.open_mcap(tmp, allow_overwrite=True, context=ctx)
+        writer = foxglove.open_mcap(str(tmp), allow_overwrite=True, context=ctx)
         try:
             _log(trace, ctx, ch, m, foxglove)
         finally:
             writer.close()
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-        ok = True
-    finally:
-        if not ok:
-            with contextlib.suppress(OSError):
-                os.unlink(tmp)
     return path
 
 

@@ -213,7 +213,7 @@ EXAMPLE = REPO / "config" / "default.toml"
 def test_the_example_file_is_the_defaults() -> None:
     assert config.load(EXAMPLE) == config.Config()
     d = config.load(str(EXAMPLE)).as_dict()
-    assert list(d) == ["sim", "vision", "estimator", "randomise", "ball", "paddle", "gantry", "referee", "strategy", "demo"]
+    assert list(d) == ["sim", "vision", "estimator", "randomise", "ball", "paddle", "gantry", "referee", "controller", "strategy", "demo"]
     assert d["sim"] == {"seed": 0}
     v = d["vision"]
     assert (v["model"], v["noise_mm"], v["drop"], v["outliers"], v["latency_ms"]) == ("isotropic", 2.0, 0.01, 0.005, 20.0)
@@ -221,9 +221,9 @@ def test_the_example_file_is_the_defaults() -> None:
     assert d["estimator"]["meas_sigma_m"] == 0.002 and d["randomise"]["scale"] == 1.0
     assert d["strategy"] == {"name": "fuzzy", "height_m": 0.22, "plane_y_m": 0.2}
     assert d["demo"] == {"limit": 300}
-    assert d["ball"]["controller_model"] == "default" and d["paddle"]["rubber"]["restitution"] == 0.8
+    assert d["controller"] == {"ball_model": "default"} and d["paddle"]["rubber"]["restitution"] == 0.8
     assert d["gantry"]["home"] == [0.0, 0.3, 0.3, 0.0, 0.0] and d["gantry"]["x"]["drive"]["kind"] == "servo"
-    assert d["referee"] == {"target_m": [0.0, 0.8], "max_stroke_s": 4.0}
+    assert d["referee"] == {"target_t": [0.0, 0.8], "max_stroke_s": 4.0}
 
 
 EVERY_KEY = REPO / "tests" / "data" / "config_every_key.toml"
@@ -252,7 +252,7 @@ def test_a_file_with_every_key_changed_round_trips_through_both_sides(tmp_path: 
     assert _core.parse_config(c.to_toml()) == _core.parse_config(EVERY_KEY.read_text()) == c.as_dict()
     assert config.from_dict(c.as_dict()) == c
     assert c.gantry["x"]["max"] == 0.75 and c.gantry["x"]["drive"]["kind"] == "stepper"
-    assert c.ball["controller_model"] == "truth" and c.referee["target_m"] == (0.1, 0.7)
+    assert c.controller["ball_model"] == "truth" and c.referee["target_t"] == (0.1, 0.7)
     # The CLI runs it (the world and the controller of the file).
     out = tmp_path / "t.json"
     assert main(["trials", "--limit", "2", "--config", str(EVERY_KEY), "--json", str(out), "--no-progress"]) == 0
@@ -289,8 +289,8 @@ def test_parse_config_is_the_rust_parser() -> None:
         ("[gantry.x]\nmax = 5\n", "gantry.x.max must be in [-3, 3], got 5"),
         ("[gantry.z.drive]\nkind = 'servo'\n", "gantry.z.drive must be a drive table"),
         ("[paddle.rubber]\nfrixion = 1\n", "unknown key paddle.rubber.frixion"),
-        ("[ball]\ncontroller_model = 'mujoco'\n", "ball.controller_model must be one of default, truth, real-flights-125hz"),
-        ("[referee]\ntarget_m = [0, -0.5]\n", "referee.target_m is refused"),
+        ("[controller]\nball_model = 'mujoco'\n", "controller.ball_model must be one of default, truth, real-flights-125hz"),
+        ("[referee]\ntarget_t = [0, -0.5]\n", "referee.target_t is refused"),
     ],
 )
 def test_bad_files_name_the_file_and_the_key(tmp_path: Path, text: str, needle: str) -> None:

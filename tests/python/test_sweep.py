@@ -210,8 +210,8 @@ def test_a_local_ray_gives_the_local_results_bit_for_bit(tmp_path: Path, monkeyp
 
 
 def test_a_factor_may_be_a_key_of_a_nested_table(tmp_path: Path) -> None:
-    g = sweep.load_grid(_grid(tmp_path, '[run]\nlimit = 2\ngantry.z.drive.holding_force = 150.0\n[grid]\n"gantry.x.max" = [0.6, 0.8]\nball.controller_model = ["default", "real-flights-125hz"]\n'))
-    assert [(c.config.gantry["x"]["max"], c.config.ball["controller_model"]) for c in g.cells] == [
+    g = sweep.load_grid(_grid(tmp_path, '[run]\nlimit = 2\ngantry.z.drive.holding_force = 150.0\n[grid]\n"gantry.x.max" = [0.6, 0.8]\ncontroller.ball_model = ["default", "real-flights-125hz"]\n'))
+    assert [(c.config.gantry["x"]["max"], c.config.controller["ball_model"]) for c in g.cells] == [
         (0.6, "default"),
         (0.6, "real-flights-125hz"),
         (0.8, "default"),

@@ -6,9 +6,9 @@
 //! jitter, drops, outliers, noise, the stereo cameras as `[[vision.cameras]]`),
 //! `[estimator]` (every field of the core's `EstimatorParams`), `[randomise]` (the
 //! per-trial draws of the truth ball's physics, with a `scale` on every width), `[ball]`
-//! (the truth ball's nominal physics and the controller's ball model), `[paddle]`,
-//! `[gantry]` (the five axes' travel, speed and acceleration limits and drives, and the home
-//! pose: the world's and the controller's), `[referee]` (the landing target, the time-out),
+//! (the truth ball's nominal physics), `[paddle]`, `[gantry]` (the five axes' travel, speed
+//! and acceleration limits and drives, and the home pose: the world's and the controller's),
+//! `[referee]` (the landing target, the time-out), `[controller]` (its ball model),
 //! `[strategy]` and `[demo]`.
 //!
 //! Every section and key is optional (missing ones take the defaults, which are the
@@ -26,17 +26,17 @@ use pingpong_core::strike::{DEFAULT_STRIKE_HEIGHT_M, MarginParams, Strategy};
 
 use crate::SimConfig;
 use crate::config::{
-    CameraConfig, ConfigError, PaddleConfig, Randomisation, RefereeConfig, StereoConfig,
-    VisionModel,
+    BallConfig, CameraConfig, ConfigError, PaddleConfig, Randomisation, RefereeConfig,
+    StereoConfig, VisionModel,
 };
 
 #[path = "run_config_world.rs"]
 mod world;
-use world::PADDLE_KEYS;
 pub use world::{
-    ACCEL_RANGE, AxisName, AxisP, AxisS, AxisSection, AxisX, AxisY, AxisZ, BallSection,
-    ControllerModel, GantrySection, RefereeSection,
+    ACCEL_RANGE, AxisName, AxisP, AxisS, AxisSection, AxisX, AxisY, AxisZ, ControllerModel,
+    ControllerSection, GantrySection,
 };
+use world::{BALL_KEYS, PADDLE_KEYS, REFEREE_KEYS};
 
 /// Accepted isotropic camera noise σ per axis, mm (`vision.noise_mm`).
 pub const NOISE_MM_RANGE: (f64, f64) = (0.0, 500.0);
@@ -66,15 +66,16 @@ pub const DEFAULT_PLANE_Y_M: f64 = 0.2;
 pub const DEFAULT_DEMO_LIMIT: u64 = 300;
 
 /// The sections and their keys, in file order (for messages and the Python side).
-pub const SECTIONS: [(&str, &[&str]); 10] = [
+pub const SECTIONS: [(&str, &[&str]); 11] = [
     ("sim", &["seed"]),
     ("vision", VisionSection::KEYS),
     ("estimator", EstimatorSection::KEYS),
     ("randomise", RandomiseSection::KEYS),
-    ("ball", BallSection::KEYS),
+    ("ball", BALL_KEYS),
     ("paddle", PADDLE_KEYS),
     ("gantry", GantrySection::KEYS),
-    ("referee", RefereeSection::KEYS),
+    ("referee", REFEREE_KEYS),
+    ("controller", ControllerSection::KEYS),
     ("strategy", &["name", "height_m", "plane_y_m"]),
     ("demo", &["limit"]),
 ];
@@ -134,14 +135,16 @@ pub struct RunConfig {
     pub estimator: EstimatorSection,
     /// `[randomise]`: the per-trial draws of the truth ball's physics.
     pub randomise: RandomiseSection,
-    /// `[ball]`: the truth ball's nominal physics, the controller's ball model.
-    pub ball: BallSection,
+    /// `[ball]`: the truth ball's nominal physics and integration.
+    pub ball: BallConfig,
     /// `[paddle]`: the world's paddle and its rubber.
     pub paddle: PaddleConfig,
     /// `[gantry]`: the five axes and the home pose (the world's and the controller's).
     pub gantry: GantrySection,
-    /// `[referee]`: the landing target and the stroke time-out.
-    pub referee: RefereeSection,
+    /// `[referee]`: the landing target (the controller's too) and the stroke time-out.
+    pub referee: RefereeConfig,
+    /// `[controller]`: the controller's ball model.
+    pub controller: ControllerSection,
     /// `[strategy]`: the controller's strike strategy.
     pub strategy: StrategySection,
     /// `[demo]`: the Python demo (the Rust CLI does not use it).
@@ -660,13 +663,13 @@ fn expected_of(key: &str) -> &'static str {
     }
     match key {
         "sim" | "vision" | "estimator" | "randomise" | "ball" | "paddle" | "gantry" | "referee"
-        | "strategy" | "demo" | "paddle.rubber" => "a table",
+        | "controller" | "strategy" | "demo" | "paddle.rubber" => "a table",
         "gantry.x" | "gantry.y" | "gantry.z" | "gantry.s" | "gantry.p" => "a table",
         "gantry.home" => "five numbers",
-        "ball.controller_model" => ControllerModel::NAMES,
+        "controller.ball_model" => ControllerModel::NAMES,
         "ball.substeps" => "an integer in [1, 64]",
         "ball.arena_half_extent_m" => "three numbers",
-        "referee.target_m" => "two numbers",
+        "referee.target_t" => "two numbers",
         "sim.seed" => "an integer in [0, 2^64)",
         "demo.limit" => "an integer >= 1",
         "strategy.name" => "one of fuzzy, margin, fixed-height, virtual-plane",
@@ -920,10 +923,7 @@ impl RunConfig {
 
     /// Checks `[ball]`, `[paddle]`, `[gantry]` and `[referee]`, each key with its own error.
     fn validate_world(&self) -> Result<(), RunConfigError> {
-        self.ball
-            .world()
-            .validate()
-            .map_err(|e| named_error("ball", e))?;
+        self.ball.validate().map_err(|e| named_error("ball", e))?;
         self.paddle
             .validate()
             .map_err(|e| named_error("paddle", e))?;
@@ -948,21 +948,14 @@ impl RunConfig {
                 });
             }
         }
-        let r = &self.referee;
-        RefereeConfig {
-            target_t: r.target_m,
-            max_stroke_s: r.max_stroke_s,
-        }
-        .validate()
-        .map_err(|e| match e.name() {
-            "referee.target_t" => world_error("referee.target_m".into(), e),
-            _ => named_error("referee", e),
-        })?;
+        self.referee
+            .validate()
+            .map_err(|e| named_error("referee", e))?;
         let c = self.controller_config();
         c.target
             .validate(&c.model.table)
             .map_err(|e| RunConfigError::Refused {
-                key: "referee.target_m".into(),
+                key: "referee.target_t".into(),
                 message: e.to_string(),
             })?;
         if c.paddle_offset_m > 0.2 {
@@ -982,7 +975,7 @@ impl RunConfig {
     /// randomisation, truth ball, paddle, gantry (the links stay the default's) and referee.
     pub fn sim_config(&self) -> SimConfig {
         let mut sim = SimConfig {
-            ball: self.ball.world(),
+            ball: self.ball.clone(),
             paddle: self.paddle.clone(),
             ..SimConfig::default()
         };
@@ -990,10 +983,7 @@ impl RunConfig {
             sim.gantry.axes[a.index()] = v.world;
         }
         sim.gantry.home = self.gantry.home;
-        sim.referee = RefereeConfig {
-            target_t: self.referee.target_m,
-            max_stroke_s: self.referee.max_stroke_s,
-        };
+        sim.referee = self.referee.clone();
         let (s, v) = (&self.vision, &mut sim.vision);
         v.model = s.model;
         v.period_us = (1e6 / s.rate_hz).round() as u32;
@@ -1015,7 +1005,7 @@ impl RunConfig {
 
     /// The controller's configuration: [`ControllerConfig::default`] with this file's
     /// estimator, the strategy named in `[strategy]`, the ball model of
-    /// `ball.controller_model`, the gantry's limits and home (also the racket model's wrist
+    /// `controller.ball_model`, the gantry's limits and home (also the racket model's wrist
     /// and rail-speed limits), the referee's landing target, the paddle's radius and the
     /// paddle offset `ball.radius_m + paddle.half_thickness_m`.
     pub fn controller_config(&self) -> ControllerConfig<f64> {
@@ -1025,9 +1015,9 @@ impl RunConfig {
         r.yaw_max_rad = (-g.s.min).min(g.s.max);
         r.pitch_max_rad = (-g.p.min).min(g.p.max);
         r.axis_speed_max_mps = Vec3::new(g.x.max_speed, g.y.max_speed, g.z.max_speed);
-        let [tx, ty] = self.referee.target_m;
+        let [tx, ty] = self.referee.target_t;
         ControllerConfig {
-            model: self.ball.controller_model(),
+            model: self.controller.model(&self.ball),
             estimator: self.estimator.params(),
             limits: self.gantry.limits(),
             home: self.gantry.home,

@@ -350,7 +350,7 @@ fn a_file_with_every_key_changed_round_trips_and_reaches_the_world_and_the_contr
     );
     assert_eq!(k.home, [0.01, 0.31, 0.31, 0.01, -0.01]);
     assert_eq!(w.gantry.home, k.home);
-    assert_eq!(k.model, w.ball.model()); // controller_model = "truth"
+    assert_eq!(k.model, w.ball.model()); // controller.ball_model = "truth"
     assert_eq!(w.ball.drag_per_m, 0.13398 * 1.1);
     assert_eq!(w.paddle.rubber.friction, 0.55);
     assert_eq!(
@@ -384,7 +384,7 @@ fn a_narrowed_gantry_narrows_the_controller() {
     assert!(crate::trial::TrialSetup::new(c.sim_config(), k).is_ok());
     // The real-flights preset for the controller's predictor; the truth ball stays.
     let c =
-        RunConfig::from_toml("[ball]\ncontroller_model = \"real-flights-125hz\"\n").expect("valid");
+        RunConfig::from_toml("[controller]\nball_model = \"real-flights-125hz\"\n").expect("valid");
     assert_eq!(c.controller_config().model, BallModel::real_flights_125hz());
     assert_eq!(c.sim_config().ball, BallConfig::default());
 }
@@ -438,9 +438,9 @@ fn the_world_keys_are_named_with_their_ranges() {
             "paddle.radius_m must be in [0.02, 0.3], got -inf",
         ),
         (
-            "[referee]\ntarget_m = [0, 5]\n",
-            "referee.target_m",
-            "referee.target_m must be in [-3, 3], got 5",
+            "[referee]\ntarget_t = [0, 5]\n",
+            "referee.target_t",
+            "referee.target_t must be in [-3, 3], got 5",
         ),
         (
             "[referee]\nmax_stroke_s = 0\n",
@@ -466,7 +466,7 @@ fn the_world_keys_are_named_with_their_ranges() {
             "[gantry.z.drive]\nkind = \"stepper\"\nunits_per_step = 1e-5\nfull_step = 1e-4\nholding_force = 1\ncorner_speed = 1\ndamping_ratio = 1\nstall_full_steps = 1\ndirection = 2\n",
             "gantry.z.drive.direction",
         ),
-        ("[referee]\ntarget_m = [0, -0.5]\n", "referee.target_m"),
+        ("[referee]\ntarget_t = [0, -0.5]\n", "referee.target_t"),
         ("[ball]\nradius_m = 0.4\n", "ball.radius_m"),
     ] {
         let e = err(text);
@@ -505,8 +505,8 @@ fn the_world_keys_are_named_with_their_ranges() {
             "gantry.x.drive.kind",
         ),
         (
-            "[ball]\ncontroller_model = \"mujoco\"\n",
-            "ball.controller_model",
+            "[controller]\nball_model = \"mujoco\"\n",
+            "controller.ball_model",
         ),
         ("[ball]\nsubsteps = 2.0\n", "ball.substeps"),
         ("[gantry]\nhome = [0, 0.3, 0.3]\n", "gantry.home"),

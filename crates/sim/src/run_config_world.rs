@@ -1,5 +1,6 @@
 //! The world's sections of the run configuration (`run_config.rs` declares this module):
-//! `[ball]`, `[paddle]` (the world's [`PaddleConfig`] itself), `[gantry]` and `[referee]`.
+//! `[gantry]` and `[controller]`, and the keys of `[ball]`, `[paddle]` and `[referee]` (the
+//! world's `BallConfig`, `PaddleConfig` and `RefereeConfig` themselves).
 
 use core::marker::PhantomData;
 
@@ -8,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use pingpong_core::ball::BallModel;
 use pingpong_core::robot::{Axis, GantryLimits};
 
-use crate::config::{AxisConfig, BallConfig, Drive, GantryConfig, RefereeConfig};
+use crate::config::{AxisConfig, BallConfig, Drive, GantryConfig};
 
 /// Accepted acceleration limits of the controller's plans, m/s² (X, Y, Z) or rad/s² (S, P)
 /// (`gantry.<axis>.max_accel`).
@@ -179,7 +180,7 @@ impl GantrySection {
     }
 }
 
-/// The ball model the controller's estimator and predictions use (`ball.controller_model`).
+/// The ball model the controller's estimator and predictions use (`controller.ball_model`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ControllerModel {
@@ -201,145 +202,51 @@ impl ControllerModel {
     pub const NAMES: &'static str = "one of default, truth, real-flights-125hz";
 }
 
-/// `[ball]`: the truth ball's nominal physics and integration (`crate::config::BallConfig`;
-/// the per-trial draws around it are `[randomise]`) and the controller's ball model.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// `[controller]`: the controller's own choices (its limits, home, target and paddle come
+/// from `[gantry]`, `[referee]`, `[ball]` and `[paddle]`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct BallSection {
-    /// Which ball model the controller uses.
-    pub controller_model: ControllerModel,
-    /// Mass, kg.
-    pub mass_kg: f64,
-    /// Radius, m (also the controller's paddle offset: radius + `paddle.half_thickness_m`).
-    pub radius_m: f64,
-    /// Gravity, m/s² (along −z of frame T).
-    pub gravity_m_s2: f64,
-    /// Quadratic drag k_d, 1/m.
-    pub drag_per_m: f64,
-    /// Stokes drag c_v, 1/s.
-    pub stokes_per_s: f64,
-    /// Magnus coefficient k_m.
-    pub magnus: f64,
-    /// Spin decay c_w, 1/s.
-    pub spin_decay_per_s: f64,
-    /// Table restitution e.
-    pub table_restitution: f64,
-    /// Table friction μ.
-    pub table_friction: f64,
-    /// Cap of the tangential impulse ratio α.
-    pub table_alpha_max: f64,
-    /// Lever factor λ of the contact point.
-    pub table_lever: f64,
-    /// Contact dwell before take-off, s.
-    pub table_dwell_s: f64,
-    /// RK4 sub-steps per world step of 1 ms.
-    pub substeps: u32,
-    /// The ball is dead once its centre leaves `|x| ≤ a[0]`, `|y| ≤ a[1]`, `z ≤ a[2]`, m.
-    pub arena_half_extent_m: [f64; 3],
+pub struct ControllerSection {
+    /// The ball model of the controller's estimator and predictions.
+    pub ball_model: ControllerModel,
 }
 
-impl BallSection {
+impl ControllerSection {
     /// The keys, in file order.
-    pub const KEYS: &'static [&'static str] = &[
-        "controller_model",
-        "mass_kg",
-        "radius_m",
-        "gravity_m_s2",
-        "drag_per_m",
-        "stokes_per_s",
-        "magnus",
-        "spin_decay_per_s",
-        "table_restitution",
-        "table_friction",
-        "table_alpha_max",
-        "table_lever",
-        "table_dwell_s",
-        "substeps",
-        "arena_half_extent_m",
-    ];
+    pub const KEYS: &'static [&'static str] = &["ball_model"];
 
-    /// The truth ball of the world.
-    pub fn world(&self) -> BallConfig {
-        BallConfig {
-            mass_kg: self.mass_kg,
-            radius_m: self.radius_m,
-            gravity_m_s2: self.gravity_m_s2,
-            drag_per_m: self.drag_per_m,
-            stokes_per_s: self.stokes_per_s,
-            magnus: self.magnus,
-            spin_decay_per_s: self.spin_decay_per_s,
-            table_restitution: self.table_restitution,
-            table_friction: self.table_friction,
-            table_alpha_max: self.table_alpha_max,
-            table_lever: self.table_lever,
-            table_dwell_s: self.table_dwell_s,
-            substeps: self.substeps,
-            arena_half_extent_m: self.arena_half_extent_m,
-        }
-    }
-
-    /// The controller's ball model (`controller_model`).
-    pub fn controller_model(&self) -> BallModel<f64> {
-        match self.controller_model {
+    /// The controller's ball model; `truth` is the world's ball `ball`.
+    pub fn model(&self, ball: &BallConfig) -> BallModel<f64> {
+        match self.ball_model {
             ControllerModel::Default => BallModel::default(),
-            ControllerModel::Truth => self.world().model(),
+            ControllerModel::Truth => ball.model(),
             ControllerModel::RealFlights125hz => BallModel::real_flights_125hz(),
         }
     }
 }
 
-impl Default for BallSection {
-    /// The world's truth ball ([`BallConfig::default`]), the core's default model for the
-    /// controller.
-    fn default() -> Self {
-        let b = BallConfig::default();
-        Self {
-            controller_model: ControllerModel::Default,
-            mass_kg: b.mass_kg,
-            radius_m: b.radius_m,
-            gravity_m_s2: b.gravity_m_s2,
-            drag_per_m: b.drag_per_m,
-            stokes_per_s: b.stokes_per_s,
-            magnus: b.magnus,
-            spin_decay_per_s: b.spin_decay_per_s,
-            table_restitution: b.table_restitution,
-            table_friction: b.table_friction,
-            table_alpha_max: b.table_alpha_max,
-            table_lever: b.table_lever,
-            table_dwell_s: b.table_dwell_s,
-            substeps: b.substeps,
-            arena_half_extent_m: b.arena_half_extent_m,
-        }
-    }
-}
-
-/// `[referee]`: the landing target (the controller aims at it, the referee measures the
-/// landing error from it) and the stroke time-out.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct RefereeSection {
-    /// Landing target (x, y), frame T, m: on the opponent's half of the table.
-    pub target_m: [f64; 2],
-    /// A stroke still undecided this long after the ball came into play is a time-out, s.
-    pub max_stroke_s: f64,
-}
-
-impl Default for RefereeSection {
-    /// The world's referee (whose target is the controller's).
-    fn default() -> Self {
-        let r = RefereeConfig::default();
-        Self {
-            target_m: r.target_t,
-            max_stroke_s: r.max_stroke_s,
-        }
-    }
-}
-
-impl RefereeSection {
-    /// The keys, in file order.
-    pub const KEYS: &'static [&'static str] = &["target_m", "max_stroke_s"];
-}
-
 /// `[paddle]` keys, in file order (the section is the world's
 /// [`PaddleConfig`](crate::config::PaddleConfig)).
 pub(super) const PADDLE_KEYS: &[&str] = &["radius_m", "half_thickness_m", "rubber"];
+
+/// `[ball]` keys, in file order (the section is the world's [`BallConfig`]).
+pub(super) const BALL_KEYS: &[&str] = &[
+    "mass_kg",
+    "radius_m",
+    "gravity_m_s2",
+    "drag_per_m",
+    "stokes_per_s",
+    "magnus",
+    "spin_decay_per_s",
+    "table_restitution",
+    "table_friction",
+    "table_alpha_max",
+    "table_lever",
+    "table_dwell_s",
+    "substeps",
+    "arena_half_extent_m",
+];
+
+/// `[referee]` keys, in file order (the section is the world's
+/// [`RefereeConfig`](crate::config::RefereeConfig)).
+pub(super) const REFEREE_KEYS: &[&str] = &["target_t", "max_stroke_s"];
