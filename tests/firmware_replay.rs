@@ -128,6 +128,6 @@ fn firmware_under_qemu_matches_the_host() {
     assert!(0 < i50 && i50 <= imax && i50 < f50, "{ticks}");
 }
 
-/// The firmware's stack high-water guard, bytes: above today's 27,856 B (the goal, 16 KiB,
-/// is not met: the strike selection's frames, docs/firmware.md).
-const STACK_GUARD_B: u64 = 32 * 1024;
+/// The firmware's stack high-water guard, bytes: above today's 20,868 B (the goal, 16 KiB,
+/// is not met: the controller's selection frame, docs/firmware.md).
+const STACK_GUARD_B: u64 = 24 * 1024;

@@ -10,12 +10,14 @@ use crate::estimate::{Estimate, Estimator, Observation};
 use crate::frames::{robot_y_to_table, table_to_robot};
 use crate::math::{Real, Vec3, lit, secs_from_us, us_from_secs};
 use crate::motion::AxisState;
-use crate::plan::{PlanError, StrikeInput, StrikeTrajectory, plan_stop, plan_strike};
+use crate::plan::{
+    PlanError, StrikeInput, StrikeTrajectory, check_strike, plan_stop, plan_strike_into,
+};
 use crate::predict::{BounceSelector, Direction, Plane, PredictOptions, predict_crossing};
 use crate::robot::AXES;
 use crate::strike::{
-    BounceSearch, Robot, SelectParams, Strategy, StrategyKind, StrikeEvaluation, evaluate_strike,
-    select_strike,
+    BounceSearch, Robot, SelectParams, Strategy, StrategyKind, StrikeEvaluation, choose_strike,
+    evaluate_strike,
 };
 
 /// Frames of the estimator's window.
@@ -250,6 +252,11 @@ impl<T: Real> Controller<T> {
 
     fn issue(&mut self, plan: StrikeTrajectory<T>, now_us: u64) {
         self.plan = plan;
+        self.issued(now_us);
+    }
+
+    /// `self.plan`, written in place, is the new plan from `now_us`.
+    fn issued(&mut self, now_us: u64) {
         self.plan_t0_us = now_us;
         self.has_plan = true;
         self.plan_id = self.plan_id.wrapping_add(1).max(1);
@@ -406,7 +413,7 @@ impl<T: Real> Controller<T> {
         }
         let (select, robot) = self.selection_inputs(self.reference(now_us));
         let reach = ExecutedReach::new(&self.cfg);
-        let choice = select_strike(
+        let choice = choose_strike(
             &self.cfg.strategy,
             &ball,
             T::zero(),
@@ -416,12 +423,12 @@ impl<T: Real> Controller<T> {
             &select,
             &reach,
         );
-        let planned = choice.and_then(|c| {
-            let s = c.strike;
-            // The reach check refined the strike it accepted last (the selected one).
-            let refined = match reach.refined(&s) {
-                Some(r) => r,
-                None => refine_strike(&self.cfg, &s)?,
+        let planned = choice.and_then(|(kind, s)| {
+            // The reach check refined the strike it accepted last (the selected one) and
+            // checked this very request with the planner.
+            let (refined, checked) = match reach.refined(&s) {
+                Some(r) => (r, true),
+                None => (refine_strike(&self.cfg, &s)?, false),
             };
             let (pose, v) = (refined.pose, refined.paddle.velocity);
             let input = StrikeInput::new(
@@ -432,12 +439,13 @@ impl<T: Real> Controller<T> {
             )
             .with_home(self.cfg.home)
             .with_follow_through_s(self.cfg.follow_through_s);
-            plan_strike(&input, &self.cfg.limits)
-                .map(|p| (p, s, c.kind, refined))
-                .map_err(plan_refusal)
+            if !checked {
+                check_strike(&input, &self.cfg.limits).map_err(plan_refusal)?;
+            }
+            Ok((input, s, kind, refined))
         });
         match planned {
-            Ok((plan, s, kind, refined)) => {
+            Ok((input, s, kind, refined)) => {
                 self.fail_frames = 0;
                 let t_hit_us = now_us.saturating_add(us_from_secs(s.time_left_s));
                 // Hysteresis: a refinement (close in time) replaces the strike at once; a
@@ -455,7 +463,19 @@ impl<T: Real> Controller<T> {
                 self.given_up = false;
                 self.pre_target = None;
                 self.pre_frames = 0;
-                self.issue(plan, now_us);
+                // Planned in place (no trajectory on the stack). `check_strike` accepted
+                // this request, so the planner cannot refuse it; if it still did (its plan
+                // cleared), brake from the reference and go home.
+                if plan_strike_into(&input, &self.cfg.limits, &mut self.plan).is_err() {
+                    if let Ok(p) = plan_stop(&robot.current, Some(self.cfg.home), &self.cfg.limits)
+                    {
+                        self.issue(p, now_us);
+                    }
+                    self.strike = None;
+                    self.phase = Phase::Return;
+                    return event;
+                }
+                self.issued(now_us);
                 self.strike = Some(StrikeInfo {
                     t_hit_us,
                     pose: refined.pose,
@@ -547,24 +567,24 @@ impl<T: Real> Controller<T> {
         let input = StrikeInput::new(current, pose, [T::zero(); AXES], lit(1e-3))
             .with_home(pose)
             .with_follow_through_s(T::zero());
-        let plan = match plan_strike(&input, &self.cfg.limits) {
+        // Planned in place: on a refusal `self.plan` is left as it was.
+        let lim = self.cfg.limits;
+        let planned = match plan_strike_into(&input, &lim, &mut self.plan) {
             Err(PlanError::TimeInfeasible {
                 earliest_t_hit_s, ..
             }) => {
                 let t = lit::<T>(earliest_t_hit_s);
-                plan_strike(&input.with_t_hit_s(t), &self.cfg.limits)
+                plan_strike_into(&input.with_t_hit_s(t), &lim, &mut self.plan)
                     .or_else(|_| {
-                        plan_strike(
-                            &input.with_t_hit_s(t * lit(1.001) + lit(1e-4)),
-                            &self.cfg.limits,
-                        )
+                        let later = input.with_t_hit_s(t * lit(1.001) + lit(1e-4));
+                        plan_strike_into(&later, &lim, &mut self.plan)
                     })
-                    .or_else(|_| plan_stop(&current, Some(pose), &self.cfg.limits))
+                    .or_else(|_| plan_stop(&current, Some(pose), &lim).map(|p| self.plan = p))
             }
             other => other,
         };
-        let plan = plan.ok()?;
-        self.issue(plan, now_us);
+        planned.ok()?;
+        self.issued(now_us);
         self.pre_target = Some(target);
         self.pre_frames = 0;
         Some(ControlEvent::Prepositioned)

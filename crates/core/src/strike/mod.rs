@@ -53,7 +53,7 @@ pub use region::{
 };
 pub use request::{LandingTarget, OutgoingMethod, ReachCheck, Robot, SelectParams};
 pub use strategy::{
-    DEFAULT_STRIKE_HEIGHT_M, Strategy, StrategyKind, StrikeChoice, StrikeEvaluation,
+    DEFAULT_STRIKE_HEIGHT_M, Strategy, StrategyKind, StrikeChoice, StrikeEvaluation, choose_strike,
     evaluate_strike, select_strike,
 };
 pub use su_select::{FuzzyParams, stage2_weights};

@@ -189,6 +189,25 @@ pub fn select_strike<T: Real>(
     })
 }
 
+/// [`select_strike`] without the tables: the strategy and the strike. The tables live in
+/// this call's frame only (the controller's selection: no copy of them is returned).
+// The ball, the robot, the target, the parameters and the reach check are independent
+// inputs of one selection.
+#[allow(clippy::too_many_arguments)]
+pub fn choose_strike<T: Real>(
+    strategy: &Strategy<T>,
+    state: &BallState<T>,
+    t_now: T,
+    model: &BallModel<T>,
+    robot: &Robot<T>,
+    target: &LandingTarget<T>,
+    params: &SelectParams<T>,
+    reach: &dyn Reach<T>,
+) -> Result<(StrategyKind, Strike<T>), StrikeError> {
+    let args = (strategy, state, t_now, model, robot, target, params, reach);
+    evaluate_with(args, |kind, strike, _| strike.map(|s| (kind, s)))?
+}
+
 /// [`select_strike`], keeping the tables when no point is feasible. `Err` only for inputs
 /// that cannot be evaluated at all (invalid, or no robot-half bounce).
 // The ball, the robot, the target, the parameters and the reach check are independent
@@ -204,6 +223,34 @@ pub fn evaluate_strike<T: Real>(
     params: &SelectParams<T>,
     reach: &dyn Reach<T>,
 ) -> Result<StrikeEvaluation<T>, StrikeError> {
+    let args = (strategy, state, t_now, model, robot, target, params, reach);
+    evaluate_with(args, |kind, strike, tables| StrikeEvaluation {
+        kind,
+        strike,
+        tables: *tables,
+    })
+}
+
+/// The inputs of one selection, in the order of [`select_strike`]'s arguments.
+type SelectArgs<'a, T> = (
+    &'a Strategy<T>,
+    &'a BallState<T>,
+    T,
+    &'a BallModel<T>,
+    &'a Robot<T>,
+    &'a LandingTarget<T>,
+    &'a SelectParams<T>,
+    &'a dyn Reach<T>,
+);
+
+/// The evaluation behind [`evaluate_strike`] and [`choose_strike`]: `finish` gets the
+/// strategy, the strike (or why none) and the tables by reference, so a caller that does not
+/// keep the tables does not copy them.
+fn evaluate_with<T: Real, R>(
+    args: SelectArgs<'_, T>,
+    finish: impl FnOnce(StrategyKind, Result<Strike<T>, StrikeError>, &StrikeTables<T>) -> R,
+) -> Result<R, StrikeError> {
+    let (strategy, state, t_now, model, robot, target, params, reach) = args;
     params.validate()?;
     strategy.validate(model.ball.radius_m)?;
     robot.validate()?;
@@ -271,11 +318,7 @@ pub fn evaluate_strike<T: Real>(
         }),
         (_, None) => Err(StrikeError::Infeasible("no crossing on the path")),
     };
-    Ok(StrikeEvaluation {
-        kind: strategy.kind(),
-        strike,
-        tables,
-    })
+    Ok(finish(strategy.kind(), strike, &tables))
 }
 
 #[cfg(test)]
