@@ -232,8 +232,9 @@ def _parser() -> argparse.ArgumentParser:
     e.add_argument("--limit", type=_positive_int, default=None, help="use the first N flights")
     e.add_argument("--session", action="store_true", help="one predictor for the flights in order, reset between them, keeping what it learned (default: a fresh one per flight)")
     e.add_argument("--model", choices=("default", "real-flights-125hz"), default="default", help="the predictor's ball model (default: default, matched to MuJoCo)")
-    e.add_argument("--learn-bounce", action="store_true", help="learn the table's bounce online (with --session: across flights; default off)")
-    e.add_argument("--learn-spin-prior", action=argparse.BooleanOptionalAction, default=True, help="learn the incoming balls' spin as the next flight's prior (with --session: across flights; default on)")
+    e.add_argument("--config", type=_existing_file, default=None, metavar="FILE", help="a run configuration (docs/config.md) whose [estimator] section the predictor takes (its other sections are not used)")
+    e.add_argument("--learn-bounce", action=argparse.BooleanOptionalAction, default=None, help="learn the table's bounce online (with --session: across flights; default: the configuration's, off)")
+    e.add_argument("--learn-spin-prior", action=argparse.BooleanOptionalAction, default=None, help="learn the incoming balls' spin as the next flight's prior (with --session: across flights; default: the configuration's, on)")
     e.add_argument("--json", type=_output_path, default=None, metavar="OUT", help="write the summary to OUT and per-flight records to OUT.flights.jsonl")
     e.add_argument("--plot", type=_output_path, default=None, metavar="PNG", help="error against horizon and the per-flight scatter")
     return parser
@@ -503,6 +504,17 @@ def _plot(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     return 0
 
 
+def _estimator_keys(parser: argparse.ArgumentParser, args: argparse.Namespace) -> dict[str, Any]:
+    """The predictor's ``[estimator]`` keys: the configuration's (``--config``, else the
+    defaults), with ``--[no-]learn-bounce`` / ``--[no-]learn-spin-prior`` over them."""
+    keys = dict(_load_config(parser, args.config).estimator)
+    for key in ("learn_bounce", "learn_spin_prior"):
+        flag = getattr(args, key)
+        if flag is not None:
+            keys[key] = flag
+    return keys
+
+
 def _eval_prediction(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     from pingpong import eval_prediction as ev
     from pingpong import tracks
@@ -538,11 +550,16 @@ def _eval_prediction(parser: argparse.ArgumentParser, args: argparse.Namespace) 
             if s is not None and s.crossing_t_s is not None and t[0] <= s.crossing_t_s <= t[-1]:
                 paper_z[f.track.id] = float(np.interp(s.crossing_t_s, t, f.track.pos_m[:, 2]))
         z_note = f"the paper's height: z = {1e3 * z_raw:.1f} mm in the recording's frame (all within {1e3 * spread:.2f} mm)"
+    estimator = _estimator_keys(parser, args)
     opts = ev.EvalOptions(
         horizons_ms=args.horizons_ms, plane_z_m=args.plane_z, bounce_lead_ms=args.bounce_lead_ms,
         observe_frames=args.observe_frames, paper_z_m=paper_z, session=args.session, model=args.model,
-        learn_bounce=args.learn_bounce, learn_spin_prior=args.learn_spin_prior,
+        estimator=estimator,
     )  # fmt: skip
+    try:
+        opts.predictor()
+    except ValueError as err:
+        parser.error(f"--config {args.config}: {err}")
     summary, records = ev.evaluate(flights, opts)
     if fs.table_fit is not None:
         tf = fs.table_fit
@@ -576,8 +593,9 @@ def _eval_prediction(parser: argparse.ArgumentParser, args: argparse.Namespace) 
     summary["options"] = {
         "tracks": str(args.tracks), "fit_table": args.fit_table, "turn": args.turn, "horizons_ms": list(args.horizons_ms),
         "plane_z_m": args.plane_z, "bounce_lead_ms": args.bounce_lead_ms, "observe_frames": args.observe_frames,
-        "limit": args.limit, "session": args.session, "model": args.model, "learn_bounce": args.learn_bounce,
-        "learn_spin_prior": args.learn_spin_prior,
+        "limit": args.limit, "session": args.session, "model": args.model,
+        "config": None if args.config is None else str(args.config), "estimator": dict(estimator),
+        "learn_bounce": estimator["learn_bounce"], "learn_spin_prior": estimator["learn_spin_prior"],
     }  # fmt: skip
     if args.observe_frames is not None and shots:
         table = ev.paper_table(records, shots)

@@ -76,12 +76,8 @@ def simulate_ball(
 class Predictor:
     def __new__(
         cls,
-        meas_sigma_m: float = 0.002,
-        gate_chi2: float = 16.27,
-        time_jitter_sigma_s: float = 0.0003,
+        estimator: str = "",
         model: Literal["default", "real-flights-125hz"] = "default",
-        learn_bounce: bool = False,
-        learn_spin_prior: bool = True,
     ) -> Self: ...
     def bounce_map(self) -> BounceMapDict: ...
     def reset_bounce_map(self) -> None: ...

@@ -192,7 +192,7 @@ class Config:
     def to_toml(self) -> str:
         """The configuration as TOML text (every key), which :func:`loads` reads back equal
         (``pingpong.sim.run_trials`` hands it to the Rust side this way)."""
-        return _toml_document(self.as_dict())
+        return config_toml(self.as_dict())
 
 
 def _toml_key(k: Any, where: str) -> str:
@@ -237,11 +237,12 @@ def from_dict(raw: dict[str, Any]) -> Config:
     """
     if not isinstance(raw, dict):
         raise ValueError(f"a configuration must be a table, not {type(raw).__name__}")
-    return loads(_toml_document(raw))
+    return loads(config_toml(raw))
 
 
-def _toml_document(raw: Mapping[str, Any]) -> str:
-    """A table (section -> key -> value) as a TOML document, one line per section."""
+def config_toml(raw: Mapping[str, Any]) -> str:
+    """A table (section -> key -> value) as a TOML document, one line per section (not
+    validated here: the Rust side reads it as a run configuration)."""
     lines = [f"{_toml_key(k, 'the configuration')} = {_toml_value(v, str(k))}" for k, v in raw.items()]
     return "\n".join(lines) + "\n"
 

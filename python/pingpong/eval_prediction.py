@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import csv
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -62,14 +62,15 @@ class EvalOptions:
     paper_z_m: dict[str, float] = field(default_factory=dict)
     #: One predictor for all flights in order (reset between them), or a fresh one per flight.
     session: bool = False
-    #: The predictor's ball model and bounce learning (:class:`pingpong.Predictor`).
+    #: The predictor's ball model (:class:`pingpong.Predictor`).
     model: Literal["default", "real-flights-125hz"] = "default"
-    learn_bounce: bool = False
-    learn_spin_prior: bool = True
+    #: The predictor's ``[estimator]`` keys (``docs/config.md``; bounce learning, spin prior,
+    #: noise, gate ...), the others at their defaults.
+    estimator: Mapping[str, Any] = field(default_factory=dict)
 
     def predictor(self) -> Predictor:
         """A fresh predictor with these options."""
-        return Predictor(model=self.model, learn_bounce=self.learn_bounce, learn_spin_prior=self.learn_spin_prior)
+        return Predictor(model=self.model, estimator=self.estimator)
 
 
 def _own_bounce(f: Flight) -> Bounce | None:

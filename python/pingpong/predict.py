@@ -8,12 +8,14 @@ quality, and the predicted bounce and plane crossings.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from collections.abc import Mapping
 from typing import Any, Literal
 
 import numpy as np
 
 from pingpong import _core
 from pingpong._validate import FloatArray, as_float, as_float_array, vec3
+from pingpong.config import config_toml
 
 Outcome = Literal["buffering", "initialized", "accepted", "rejected", "reinitialized", "other"]
 
@@ -106,41 +108,61 @@ class Predictor:
 
     Args:
         meas_sigma_m: standard deviation of each measured coordinate, m (default 2 mm).
-        gate_chi2: outlier gate on the normalised innovation squared (chi2, 3 dof).
-        time_jitter_sigma_s: standard deviation of the frames' timestamp error, s.
+        gate_chi2: outlier gate on the normalised innovation squared (chi2, 3 dof; default
+            16.27).
+        time_jitter_sigma_s: standard deviation of the frames' timestamp error, s (default
+            0.3 ms).
         model: the ball model, ``"default"`` (matched to MuJoCo) or ``"real-flights-125hz"``
             (the bounce fitted to the real flights of ``data/real-flights-125hz``).
         learn_bounce: learn the table's bounce (restitution and tangential impulse) from
-            the bounces seen, across :meth:`reset` (``docs/estimation.md``).
+            the bounces seen, across :meth:`reset` (default off; ``docs/estimation.md``).
         learn_spin_prior: learn the incoming balls' spin (mean and spread in the ball's
             axes) from the bounces seen, as the prior of the next flight's spin, across
             :meth:`reset` (default on; ``docs/estimation.md``, "The learned spin prior";
             :meth:`reset_spin_prior` forgets it).
+        estimator: any keys of the run configuration's ``[estimator]`` section
+            (``docs/config.md``; e.g. ``{"accel_noise_psd": 0.05, "reinit_after": 6}``), the
+            others at their defaults. A key may be given here or as a keyword above, not both.
 
     Raises:
-        ValueError: non-finite or out-of-range parameters, an unknown model.
+        TypeError: a parameter of the wrong type, ``estimator`` not a mapping.
+        ValueError: non-finite or out-of-range parameters (the message names the
+            ``estimator.`` key), an unknown key or model, a key given twice.
     """
 
     def __init__(
         self,
-        meas_sigma_m: float = 0.002,
-        gate_chi2: float = 16.27,
-        time_jitter_sigma_s: float = 0.0003,
+        meas_sigma_m: float | None = None,
+        gate_chi2: float | None = None,
+        time_jitter_sigma_s: float | None = None,
         model: Literal["default", "real-flights-125hz"] = "default",
-        learn_bounce: bool = False,
-        learn_spin_prior: bool = True,
+        learn_bounce: bool | None = None,
+        learn_spin_prior: bool | None = None,
+        estimator: Mapping[str, Any] | None = None,
     ) -> None:
+        if estimator is not None and not isinstance(estimator, Mapping):
+            raise TypeError(f"estimator must be a mapping of [estimator] keys, not {type(estimator).__name__}")
+        keys: dict[str, Any] = dict(estimator or {})
+        named: dict[str, Any] = {}
         for name, flag in (("learn_bounce", learn_bounce), ("learn_spin_prior", learn_spin_prior)):
-            if not isinstance(flag, bool):
-                raise TypeError(f"{name} must be a bool, got {type(flag).__name__}")
-        self._p = _core.Predictor(
-            as_float(meas_sigma_m, "meas_sigma_m", positive=True),
-            as_float(gate_chi2, "gate_chi2", positive=True),
-            as_float(time_jitter_sigma_s, "time_jitter_sigma_s"),
-            model,
-            learn_bounce,
-            learn_spin_prior,
-        )
+            if flag is not None:
+                if not isinstance(flag, bool):
+                    raise TypeError(f"{name} must be a bool, got {type(flag).__name__}")
+                named[name] = flag
+        for name, val, positive in (
+            ("meas_sigma_m", meas_sigma_m, True),
+            ("gate_chi2", gate_chi2, True),
+            ("time_jitter_sigma_s", time_jitter_sigma_s, False),
+        ):
+            if val is not None:
+                named[name] = as_float(val, name, positive=positive)
+        for name, val in named.items():
+            if name in keys:
+                raise ValueError(f"{name} is given both as a keyword and in estimator")
+            keys[name] = val
+        if not isinstance(model, str):
+            raise TypeError(f"model must be a str, got {type(model).__name__}")
+        self._p = _core.Predictor(config_toml({"estimator": keys}), model)
 
     def bounce_map(self) -> BounceMap:
         """The bounce map in use: learned from ``learned_from`` bounces, or the model's."""

@@ -118,3 +118,25 @@ def test_a_session_learns_the_opponents_spin(tmp_path: Path, capsys: pytest.Capt
     assert rows["pingpong"]["median"] < 0.7 * rows["Physics-only"]["median"]
     per = [json.loads(line) for line in out.with_suffix(".flights.jsonl").read_text().splitlines()]
     assert per[0]["spin_prior_before"] == 0 and per[-1]["spin_prior_before"] >= 90
+
+
+def test_the_estimator_of_a_run_configuration(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # --config hands its [estimator] section to the predictor; --learn-bounce wins over it.
+    cfg = tmp_path / "hard.toml"
+    cfg.write_text("[estimator]\nsoft_gate = false\nlearn_bounce = true\n")
+    runs = {}
+    for name, extra in (("soft", []), ("hard", ["--config", str(cfg), "--no-learn-bounce"])):
+        out = tmp_path / f"{name}.json"
+        assert main(["eval-prediction", "--tracks", str(REAL), "--fit-table", "--limit", "30", "--json", str(out), *extra]) == 0
+        runs[name] = json.loads(out.read_text())
+    capsys.readouterr()
+    assert runs["hard"]["options"]["estimator"]["soft_gate"] is False
+    assert runs["hard"]["options"]["learn_bounce"] is False
+    assert runs["soft"]["options"]["estimator"]["soft_gate"] is True
+    # The hard gate rejects more frames of the real flights after their bounce.
+    rej = {k: sum(json.loads(x)["rejected_after_bounce"] for x in Path(tmp_path / f"{k}.flights.jsonl").read_text().splitlines()) for k in runs}
+    assert rej["hard"] > 2 * rej["soft"], rej
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[estimator]\ngate_chi2 = -1.0\n")
+    code, err = _exit_code(["eval-prediction", "--tracks", str(REAL), "--config", str(bad)], capsys)
+    assert code == 2 and "estimator.gate_chi2" in err, err

@@ -162,3 +162,32 @@ def test_the_learned_spin_prior_and_the_adapted_noise() -> None:
     assert sigma.shape == (3,) and np.all((sigma > 0.0005) & (sigma < 0.01))
     on.reset_noise()
     assert np.allclose(on.noise_sigma_m(), 0.002)
+
+
+def test_estimator_keys_of_the_run_configuration() -> None:
+    # Any [estimator] key; the same frames give the same estimate as the keyword form.
+    tr = truth()
+    fr = frames(tr, 0.3, 0.002)
+    a = pingpong.Predictor(meas_sigma_m=0.003)
+    b = pingpong.Predictor(estimator={"meas_sigma_m": 0.003})
+    for p in (a, b):
+        p.feed(fr)
+    ea, eb = a.estimate(), b.estimate()
+    assert ea is not None and eb is not None
+    assert np.array_equal(ea.position, eb.position) and np.array_equal(ea.velocity, eb.velocity)
+    # A key changes the filter: a hard gate rejects the 6-sigma frame the soft gate uses.
+    out = {}
+    for soft in (True, False):
+        p = pingpong.Predictor(estimator={"soft_gate": soft})
+        bad = fr.copy()
+        bad[20, 3] += 0.012
+        out[soft] = [p.update(float(r[0]), (float(r[1]), float(r[2]), float(r[3]))) for r in bad][20]
+    assert out == {True: "accepted", False: "rejected"}
+    with pytest.raises(ValueError, match="estimator.gate_chi2"):
+        pingpong.Predictor(estimator={"gate_chi2": -1.0})
+    with pytest.raises(ValueError, match="no_such_key"):
+        pingpong.Predictor(estimator={"no_such_key": 1.0})
+    with pytest.raises(ValueError, match="both"):
+        pingpong.Predictor(gate_chi2=20.0, estimator={"gate_chi2": 20.0})
+    with pytest.raises(TypeError, match="mapping"):
+        pingpong.Predictor(estimator=[("gate_chi2", 20.0)])  # type: ignore[arg-type]

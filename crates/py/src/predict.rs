@@ -1,11 +1,12 @@
 //! The ball-state estimator and predictor (`pingpong.Predictor`).
 
 use pingpong_core::ball::{BallModel, BallState};
-use pingpong_core::estimate::{Estimate, Estimator, EstimatorParams, Observation, UpdateOutcome};
+use pingpong_core::estimate::{Estimate, Estimator, Observation, UpdateOutcome};
 use pingpong_core::math::Vec3;
 use pingpong_core::predict::{
     BounceSelector, Direction, Plane, PredictOptions, predict_bounce, predict_crossing,
 };
+use pingpong_sim::RunConfig;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -58,29 +59,20 @@ impl PyPredictor {
 
 #[pymethods]
 impl PyPredictor {
+    /// `estimator`: a TOML document whose `[estimator]` section holds any keys of the run
+    /// configuration's `[estimator]` (`docs/config.md`), the others at their defaults;
+    /// validated as a run configuration is (a refused value names its key).
     #[new]
-    #[pyo3(signature = (
-        meas_sigma_m = 0.002,
-        gate_chi2 = 16.27,
-        time_jitter_sigma_s = 0.0003,
-        model = "default",
-        learn_bounce = false,
-        learn_spin_prior = true,
-    ))]
-    fn new(
-        meas_sigma_m: f64,
-        gate_chi2: f64,
-        time_jitter_sigma_s: f64,
-        model: &str,
-        learn_bounce: bool,
-        learn_spin_prior: bool,
-    ) -> PyResult<Self> {
-        let mut params = EstimatorParams::default()
-            .with_meas_sigma_m(meas_sigma_m)
-            .with_gate_chi2(gate_chi2)
-            .with_time_jitter_sigma_s(time_jitter_sigma_s);
-        params.learn_bounce = learn_bounce;
-        params.learn_spin_prior = learn_spin_prior;
+    #[pyo3(signature = (estimator = "", model = "default"))]
+    fn new(estimator: &str, model: &str) -> PyResult<Self> {
+        let mut config = RunConfig::from_toml(estimator).map_err(|e| value_error(e.to_string()))?;
+        let params = config.estimator.params();
+        config.estimator = RunConfig::default().estimator;
+        if config != RunConfig::default() {
+            return Err(value_error(
+                "estimator: only an [estimator] section is taken here".to_string(),
+            ));
+        }
         let model = match model {
             "default" => BallModel::default(),
             "real-flights-125hz" => BallModel::real_flights_125hz(),

@@ -295,6 +295,8 @@ estimator_section! {
     init_cov_scale: f64 => "a number",
     /// χ² gate on the NIS (3 degrees of freedom).
     gate_chi2: f64 => "a number",
+    /// Frames within 4 × the gate used with an inflated covariance, not rejected.
+    soft_gate: bool => "a boolean",
     /// Consecutive rejections that re-initialise.
     reinit_after: u8 => "an integer in [1, 255]",
     /// Largest time between frames, s.

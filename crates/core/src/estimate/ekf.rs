@@ -216,29 +216,41 @@ fn bounce_noise<T: Real>(params: &EstimatorParams<T>) -> Mat9<T> {
     q
 }
 
+/// How [`ekf_update`] treats a frame whose NIS is above the gate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Gate {
+    /// Rejected.
+    Hard,
+    /// Used with its innovation covariance inflated onto the gate (`S ← S · NIS / gate`),
+    /// when the NIS is at most `NOISE_GATE_FACTOR` × the gate: a frame the noise adaptation
+    /// counts as noise, not as an outlier (Huber-type robust update).
+    Soft,
+}
+
 /// The measurement update with the gate; returns (accepted, NIS). The measurement
 /// covariance is the frame's own, or the adapted noise; the timestamp jitter adds
 /// `σ_t² v vᵀ` to either. A frame without its own covariance whose NIS passes the
 /// noise gate gives the adaptation a sample when `sample` (accepted or not: see
-/// `estimate/noise.rs`).
+/// `estimate/noise.rs`). Above the gate, `gate` decides.
 pub(super) fn ekf_update<T: Real>(
     track: &mut Track<T>,
     obs: &Observation<T>,
     params: &EstimatorParams<T>,
     noise: &mut MeasurementNoise<T>,
     sample: bool,
+    gate: Gate,
 ) -> Result<(bool, T), EstimateError> {
     let p = track.p;
     let v = track.x.vel;
     let j2 = params.time_jitter_sigma_s * params.time_jitter_sigma_s;
     let jitter = v * v.transpose() * j2;
-    let r = obs
+    let mut r = obs
         .cov
         .unwrap_or_else(|| Matrix3::from_diagonal(&noise.variance()))
         + jitter;
     let ppos = Matrix3::from_fn(|i, j| at(&p, i, j));
     let s = ppos + r;
-    let sinv = crate::linalg::cholesky(&s)
+    let mut sinv = crate::linalg::cholesky(&s)
         .ok_or(EstimateError::Diverged)?
         .inverse();
     let y = obs.pos - track.x.pos;
@@ -246,12 +258,20 @@ pub(super) fn ekf_update<T: Real>(
     if !nis.is_finite() {
         return Err(EstimateError::Diverged);
     }
-    if sample && obs.cov.is_none() && nis <= params.gate_chi2 * lit::<T>(NOISE_GATE_FACTOR) {
+    let noise_gate = params.gate_chi2 * lit::<T>(NOISE_GATE_FACTOR);
+    if sample && obs.cov.is_none() && nis <= noise_gate {
         let other = ppos.diagonal() + jitter.diagonal();
         noise.add_innovation(&y, &s.diagonal(), &other);
     }
     if nis > params.gate_chi2 {
-        return Ok((false, nis));
+        if gate == Gate::Hard || nis > noise_gate {
+            return Ok((false, nis));
+        }
+        // S' = κ S with κ = NIS / gate puts the frame on the gate; the measurement part of
+        // S' is R' = κ S − P_pos = κ R + (κ − 1) P_pos (used by the Joseph form below).
+        let kappa = nis / params.gate_chi2;
+        r = r * kappa + ppos * (kappa - T::one());
+        sinv /= kappa;
     }
     // K = P Hᵀ S⁻¹ with H = [I 0 0].
     let pht: SMatrix<T, 9, 3> = SMatrix::from_fn(|i, j| at(&p, i, j));

@@ -9,7 +9,7 @@
 //!   gate on the NIS; re-initialisation after `reinit_after` rejections in a row.
 
 use super::bounce_learning::{BounceLearning, BounceSample, fit_takeoff};
-use super::ekf::{LearnPending, Track, ekf_update, propagate, state_ok, widen_for_bounce};
+use super::ekf::{Gate, LearnPending, Track, ekf_update, propagate, state_ok, widen_for_bounce};
 use super::error::EstimateError;
 use super::init::{Frames, residual_variance, robust_fit};
 use super::jacobian::{Mat9, at, set};
@@ -595,8 +595,14 @@ impl<T: Real, const N: usize> Estimator<T, N> {
         // The frames just after a bounce measure the bounce map's error, not the camera's:
         // they give the noise adaptation no sample.
         let sample = track.pending_bounce.is_none();
-        let (mut accepted, mut nis) =
-            ekf_update(track, obs, &self.params, &mut self.noise, sample)?;
+        let (mut accepted, mut nis) = ekf_update(
+            track,
+            obs,
+            &self.params,
+            &mut self.noise,
+            sample,
+            Gate::Hard,
+        )?;
         if !accepted
             && let Some((b, false)) = track.bounce
             && obs.t_us.saturating_sub(b.t_us) <= WIDEN_WITHIN_US
@@ -607,7 +613,18 @@ impl<T: Real, const N: usize> Estimator<T, N> {
             track.bounce = Some((b, true));
             let dt = secs_from_us::<T>(obs.t_us.saturating_sub(b.t_us));
             track.p += widen_for_bounce(&self.params, dt);
-            (accepted, nis) = ekf_update(track, obs, &self.params, &mut self.noise, false)?;
+            (accepted, nis) =
+                ekf_update(track, obs, &self.params, &mut self.noise, false, Gate::Hard)?;
+        }
+        // A frame used through the soft gate does not enter the NIS mean (a rejected one
+        // does not either): the mean tells whether the filter fits its gated frames.
+        let mut soft = false;
+        if !accepted && self.params.soft_gate {
+            // Above the gate but within the noise gate: a frame of a heavier-tailed camera
+            // than the Gaussian one, used with its covariance inflated onto the gate.
+            (accepted, nis) =
+                ekf_update(track, obs, &self.params, &mut self.noise, false, Gate::Soft)?;
+            soft = accepted;
         }
         if !state_ok(&track.x, &track.p) {
             return Err(EstimateError::Diverged);
@@ -616,9 +633,11 @@ impl<T: Real, const N: usize> Estimator<T, N> {
             track.frames_used = track.frames_used.saturating_add(1);
             track.consecutive_rejections = 0;
             track.last_good = (obs.t_us, track.x);
-            let n = track.nis_count.min(15);
-            track.nis_mean += (nis - track.nis_mean) / lit::<T>(f64::from(n + 1));
-            track.nis_count = track.nis_count.saturating_add(1);
+            if !soft {
+                let n = track.nis_count.min(15);
+                track.nis_mean += (nis - track.nis_mean) / lit::<T>(f64::from(n + 1));
+                track.nis_count = track.nis_count.saturating_add(1);
+            }
             if let Some(b) = track.pending_bounce.take() {
                 self.bounces_seen = self.bounces_seen.saturating_add(1);
                 self.last_bounce = Some(b);

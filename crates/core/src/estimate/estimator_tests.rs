@@ -186,6 +186,61 @@ fn gates_an_outlier_f32() {
     gates_an_outlier::<f32>();
 }
 
+/// A frame 5–8σ off (a heavy-tailed camera's) is used through the soft gate with its
+/// covariance inflated onto the gate, and rejected by the hard gate; a gross outlier is
+/// rejected by both.
+fn soft_gate<T: Real>() {
+    let model = BallModel::<f64>::default();
+    let path = truth_path(incoming(), &model, 0.2);
+    for soft in [true, false] {
+        let mut rng = Rng::new(11);
+        let mut frames = frames_of::<T>(&path, &mut rng, |_| true);
+        frames[12].pos.z += lit(0.012);
+        frames[16].pos.y += lit(0.3);
+        let params = EstimatorParams {
+            soft_gate: soft,
+            ..EstimatorParams::default()
+        };
+        let mut est = Estimator::<T>::new(params, BallModel::default()).expect("valid");
+        for (k, o) in frames.iter().enumerate() {
+            let out = est.update(*o).expect("update");
+            match k {
+                12 => {
+                    let nis = match out {
+                        UpdateOutcome::Accepted { nis } | UpdateOutcome::Rejected { nis } => {
+                            to_f64(nis)
+                        }
+                        other => panic!("{other:?}"),
+                    };
+                    let gate = to_f64(est.params().gate_chi2);
+                    assert!(nis > gate && nis < 4.0 * gate, "NIS {nis}");
+                    assert_eq!(
+                        matches!(out, UpdateOutcome::Accepted { .. }),
+                        soft,
+                        "{out:?}"
+                    );
+                    // Pulled by at most the inflated gain: still near the truth.
+                    let e = est.estimate().expect("estimate");
+                    close(&e, &state_at(&path, e.t_us), 0.006, 0.3);
+                }
+                16 => assert!(matches!(out, UpdateOutcome::Rejected { .. }), "{out:?}"),
+                _ => {}
+            }
+        }
+        assert!(est.quality().usable());
+    }
+}
+
+#[test]
+fn soft_gate_f64() {
+    soft_gate::<f64>();
+}
+
+#[test]
+fn soft_gate_f32() {
+    soft_gate::<f32>();
+}
+
 fn outlier_in_the_first_frames<T: Real>() {
     let model = BallModel::<f64>::default();
     let path = truth_path(incoming(), &model, 0.2);

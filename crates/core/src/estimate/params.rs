@@ -47,6 +47,10 @@ pub struct EstimatorParams<T: Real> {
     /// Gate on the normalised innovation squared (Mahalanobis distance², χ² with 3
     /// degrees of freedom); a frame above it is rejected (default 16.27: p = 0.999).
     pub gate_chi2: T,
+    /// A frame above the gate but within 4 × the gate (the noise adaptation's own bound
+    /// between noise and outlier) is used with its innovation covariance inflated onto the
+    /// gate instead of being rejected (default true; `docs/estimation.md`, "Gating").
+    pub soft_gate: bool,
     /// Consecutive rejections after which the estimator re-initialises from the rejected
     /// frames (default 4: a re-hit, a missed bounce or a lost track).
     pub reinit_after: u8,
@@ -118,6 +122,7 @@ impl<T: Real> Default for EstimatorParams<T> {
             init_frames: 5,
             init_cov_scale: lit(4.0),
             gate_chi2: lit(16.27),
+            soft_gate: true,
             reinit_after: 4,
             max_gap_s: lit(0.2),
             max_substep_s: lit(0.002),
