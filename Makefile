@@ -10,10 +10,15 @@ PY := $(VENV)/bin/python
 PIP := $(VENV)/bin/pip
 THUMB := thumbv7em-none-eabihf
 CARGO ?= cargo
-# The firmware's flash budget, bytes: the measured 84,452 B + 2 % (issue 16's goal, 64 KiB =
+# The firmware's flash budget, bytes: the measured 86,548 B + 2 % (issue 16's goal, 64 KiB =
 # 65536, is not met: docs/firmware.md). scripts/firmware_budget.sh also checks static RAM
 # (16 KiB) and that no panic symbol is linked.
-FIRMWARE_FLASH_BUDGET := 86140
+FIRMWARE_FLASH_BUDGET := 88279
+# The serial image's (issue 17): the measured 119,100 B + 2 %; it links two panic symbols
+# today, from nalgebra's `zeros`/`repeat` outlined (`panic_fmt`), cobs' decoder and
+# postcard's varints (`panic_bounds_check`): any other fails (docs/firmware.md).
+SERIAL_FLASH_BUDGET := 121482
+SERIAL_KNOWN_PANICS := core::panicking::panic_bounds_check$$|core::panicking::panic_fmt$$
 
 .PHONY: demo test setup venv thumb qemu rust-checks firmware python-build python-test bench
 
@@ -56,6 +61,7 @@ firmware: thumb qemu
 	cd crates/firmware && $(CARGO) clippy --release --target-dir ../../target -- -D warnings
 	$(CARGO) clippy -p pingpong-core --no-default-features -- -D warnings
 	FLASH_BUDGET=$(FIRMWARE_FLASH_BUDGET) scripts/firmware_budget.sh target/$(THUMB)/release/pingpong-firmware
+	FLASH_BUDGET=$(SERIAL_FLASH_BUDGET) KNOWN_PANICS='$(SERIAL_KNOWN_PANICS)' scripts/firmware_budget.sh target/$(THUMB)/release/pingpong-firmware-serial
 	$(CARGO) test --release --test firmware_replay --test firmware_serial -- --include-ignored
 
 python-build: venv

@@ -80,6 +80,7 @@ impl Axis {
 
 /// Limits of one axis, in the axis's own units (m or rad, per s, per s², per s³).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct AxisLimits<T: Real> {
     /// Lower end of the travel.
     pub min: T,
@@ -160,6 +161,7 @@ impl<T: Real> AxisLimits<T> {
 
 /// Limits of the five axes, indexed by [`Axis`].
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct GantryLimits<T: Real> {
     /// `[X, Y, Z, S, P]`.
     pub axes: [AxisLimits<T>; AXES],

@@ -280,7 +280,7 @@ pub fn hello(setup: &TrialSetup, now_us: u64) -> Result<Hello, RemoteError> {
         .map_err(|e| RemoteError::Config(e.to_string()))?;
     let cfg = session_config(&ControllerConfig::<f32>::default(), strategy);
     Ok(Hello {
-        config_hash: config_hash(&cfg),
+        config_hash: config_hash(&cfg).map_err(|e| RemoteError::Config(e.to_string()))?,
         now_us,
         strategy,
         drive: drive_spec(&setup.drive),
@@ -295,7 +295,10 @@ impl Remote {
         let link = match choice {
             ControllerChoice::F64 => return Ok(None),
             ControllerChoice::F32 => Link::Twin {
-                device: Box::new(Device::new(ControllerConfig::<f32>::default())),
+                device: Box::new(
+                    Device::new(ControllerConfig::<f32>::default())
+                        .map_err(|e| RemoteError::Config(e.to_string()))?,
+                ),
                 decoder: Box::new(Decoder::new()),
                 out: Vec::new(),
             },

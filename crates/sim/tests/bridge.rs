@@ -57,7 +57,7 @@ fn frames_pass_both_ways_and_bad_bytes_are_refused_counted_and_logged() {
         let stop = Arc::clone(&mcu_stop);
         let mut w = master.try_clone().expect("clone");
         std::thread::spawn(move || {
-            let mut device = Device::new(ControllerConfig::<f32>::default());
+            let mut device = Device::new(ControllerConfig::<f32>::default()).expect("device");
             let mut d = Decoder::new();
             let mut buf = [0u8; 1024];
             let mut first = true;

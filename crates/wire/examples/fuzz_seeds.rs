@@ -54,7 +54,8 @@ fn main() {
     let hash = config_hash(&session_config(
         &ControllerConfig::<f32>::default(),
         strategy,
-    ));
+    ))
+    .expect("the default configuration hashes");
     let hello = Message::Hello(Hello {
         config_hash: hash,
         now_us: 0,

@@ -34,6 +34,7 @@ struct Session {
 /// The device's state: its built-in configuration, the session, the counters.
 pub struct Device {
     base: ControllerConfig<f32>,
+    base_hash: u32,
     session: Option<Session>,
     counters: Counters,
 }
@@ -51,12 +52,16 @@ fn observation(f: &Frame) -> Result<Observation<f32>, WireError> {
 
 impl Device {
     /// A device whose controller runs `base` (with each session's strategy).
-    pub fn new(base: ControllerConfig<f32>) -> Self {
-        Self {
+    ///
+    /// # Errors
+    /// [`WireError::BadConfig`] if `base` cannot be hashed ([`config_hash`]).
+    pub fn new(base: ControllerConfig<f32>) -> Result<Self, WireError> {
+        Ok(Self {
             base,
+            base_hash: config_hash(&base)?,
             session: None,
             counters: Counters::default(),
-        }
+        })
     }
 
     /// What it accepted and refused so far (its decoder's refusals included, as they are
@@ -69,7 +74,7 @@ impl Device {
     pub fn config_hash(&self) -> u32 {
         match &self.session {
             Some(s) => s.hash,
-            None => config_hash(&self.base),
+            None => self.base_hash,
         }
     }
 
@@ -131,7 +136,7 @@ impl Device {
     fn hello(&mut self, h: &Hello) -> Result<(), WireError> {
         self.session = None;
         let cfg = session_config(&self.base, h.strategy);
-        let hash = config_hash(&cfg);
+        let hash = config_hash(&cfg)?;
         if hash != h.config_hash {
             return Err(WireError::ConfigMismatch {
                 expected: hash,

@@ -21,8 +21,6 @@ mod error;
 pub mod frame;
 pub mod message;
 
-use core::fmt::Write;
-
 pub use device::Device;
 pub use error::{Refusal, WireError};
 pub use frame::{DELIMITER, Decoder, MAX_FRAME, MAX_RAW, VERSION, decode_frame, encode};
@@ -34,21 +32,39 @@ pub use message::{
 use pingpong_core::control::ControllerConfig;
 use pingpong_core::math::Real;
 
+/// A postcard output that feeds the bytes to the CRC instead of storing them.
 struct Digest<'a>(crc::Digest<'a, u32>);
 
-impl Write for Digest<'_> {
-    fn write_str(&mut self, s: &str) -> core::fmt::Result {
-        self.0.update(s.as_bytes());
+impl postcard::ser_flavors::Flavor for Digest<'_> {
+    type Output = u32;
+
+    fn try_push(&mut self, b: u8) -> postcard::Result<()> {
+        self.0.update(&[b]);
         Ok(())
+    }
+
+    fn try_extend(&mut self, bytes: &[u8]) -> postcard::Result<()> {
+        self.0.update(bytes);
+        Ok(())
+    }
+
+    fn finalize(self) -> postcard::Result<u32> {
+        Ok(self.0.finalize())
     }
 }
 
-/// The configuration hash both ends compute: the CRC-32 of the configuration's `Debug`
-/// text (every field, in declaration order; Rust's float formatting is the same on every
-/// target, so an `f32` configuration hashes the same on the host and on the MCU).
-pub fn config_hash<T: Real>(cfg: &ControllerConfig<T>) -> u32 {
-    let mut d = Digest(frame::CRC32.digest());
-    // Writing into a digest cannot fail.
-    let _ = write!(d, "{cfg:?}");
-    d.0.finalize()
+/// The configuration hash both ends compute: the CRC-32 of the configuration's postcard
+/// bytes (every field in declaration order, floats as their IEEE-754 bits: the same on
+/// every target, so an `f32` configuration hashes the same on the host and on the MCU).
+/// Not its `Debug` text: that linked `core::fmt`'s float printing into the firmware,
+/// 24 KB and its panic paths (docs/firmware.md).
+///
+/// # Errors
+/// [`WireError::BadConfig`] if postcard refuses the configuration (it holds no type that
+/// postcard refuses: sequences of unknown length, `collect_str`).
+pub fn config_hash<T: Real + serde::Serialize>(
+    cfg: &ControllerConfig<T>,
+) -> Result<u32, WireError> {
+    postcard::serialize_with_flavor(cfg, Digest(frame::CRC32.digest()))
+        .map_err(|_| WireError::BadConfig)
 }

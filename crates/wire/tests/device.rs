@@ -40,8 +40,8 @@ fn tick(now_us: u64) -> Message {
 #[test]
 fn refusals_are_answered_counted_and_the_device_goes_on() {
     let base = ControllerConfig::<f32>::default();
-    let hash = config_hash(&session_config(&base, StrategySpec::Fuzzy));
-    let mut dev = Device::new(base);
+    let hash = config_hash(&session_config(&base, StrategySpec::Fuzzy)).expect("hash");
+    let mut dev = Device::new(base).expect("device");
     // A tick before any session.
     let sent = run(&mut dev, &encoded(&tick(0)));
     assert_eq!(
@@ -124,9 +124,9 @@ fn refusals_are_answered_counted_and_the_device_goes_on() {
 fn the_device_over_the_wire_equals_the_direct_calls() {
     let base = ControllerConfig::<f32>::default();
     let cfg = session_config(&base, StrategySpec::Fuzzy);
-    let mut dev = Device::new(base);
+    let mut dev = Device::new(base).expect("device");
     let first = frame_at::<f32>(FRAMES, 0).expect("a frame").t_us;
-    let Message::Hello(mut h) = hello(config_hash(&cfg)) else {
+    let Message::Hello(mut h) = hello(config_hash(&cfg).expect("hash")) else {
         unreachable!()
     };
     h.now_us = first;

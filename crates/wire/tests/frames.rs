@@ -159,9 +159,16 @@ fn the_decoder_recovers_at_the_first_frame_after_garbage() {
 #[test]
 fn the_config_hash_depends_on_the_configuration() {
     use pingpong_core::control::ControllerConfig;
-    let a = config_hash(&ControllerConfig::<f32>::default());
-    assert_eq!(a, config_hash(&ControllerConfig::<f32>::default()));
+    let a = config_hash(&ControllerConfig::<f32>::default()).expect("hash");
+    assert_eq!(
+        a,
+        config_hash(&ControllerConfig::<f32>::default()).expect("hash")
+    );
     let mut c = ControllerConfig::<f32>::default();
     c.commit_s += 1e-3;
-    assert_ne!(a, config_hash(&c));
+    assert_ne!(a, config_hash(&c).expect("hash"));
+    // A field deep inside (the estimator's parameters) changes it too.
+    let mut c = ControllerConfig::<f32>::default();
+    c.estimator.meas_sigma_m *= 2.0;
+    assert_ne!(a, config_hash(&c).expect("hash"));
 }

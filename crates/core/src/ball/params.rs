@@ -9,6 +9,7 @@ use crate::math::{Real, Vec3, lit};
 /// The ball and the air: mass, size and the coefficients of the flight model
 /// `a = g − (k_d|v| + c_v) v + k_m ω×v`, `dω/dt = −c_w ω`.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct BallParams<T: Real> {
     /// Mass, kg (ITTF: 2.7 g).
     pub mass_kg: T,
@@ -98,6 +99,7 @@ impl<T: Real> BallParams<T> {
 
 /// The table-bounce impact map (see [`super::bounce`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct BounceParams<T: Real> {
     /// Normal coefficient of restitution e: `v_z' = −e v_z`.
     pub restitution: T,
@@ -164,6 +166,7 @@ impl<T: Real> BounceParams<T> {
 /// The table: an ITTF table with its top at z = 0, centred at the origin of frame T,
 /// the long side along y, and the net across it at y = 0.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Table<T: Real> {
     /// Half of the length (along y), m.
     pub half_length_m: T,
@@ -217,6 +220,7 @@ impl<T: Real> Table<T> {
 
 /// Everything the flight and bounce need.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct BallModel<T: Real> {
     /// The ball and the air.
     pub ball: BallParams<T>,

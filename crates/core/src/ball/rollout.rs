@@ -24,6 +24,7 @@ pub const NET_CHORDS: u32 = 4;
 
 /// Step size and step cap of a rollout.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct RolloutOptions<T: Real> {
     /// Integration step, s.
     pub dt_s: T,

@@ -21,6 +21,7 @@ pub const DEFAULT_RACKET_GRIP: f64 = 0.4;
 
 /// Everything the controller needs. Plain data; [`Default`] documents each value.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct ControllerConfig<T: Real> {
     /// The ball model the estimator and the predictions use.
     pub model: BallModel<T>,

@@ -61,25 +61,26 @@ pub(crate) fn at<T: Real>(m: &Mat9<T>, i: usize, j: usize) -> T {
 
 /// The state as a 9-vector.
 pub fn state_vector<T: Real>(s: &BallState<T>) -> Vec9<T> {
-    Vec9::from_column_slice(&[
+    Vec9::from([
         s.pos.x, s.pos.y, s.pos.z, s.vel.x, s.vel.y, s.vel.z, s.spin.x, s.spin.y, s.spin.z,
     ])
 }
 
 /// A state from a 9-vector.
 pub fn vector_state<T: Real>(x: &Vec9<T>) -> BallState<T> {
-    let g = |i: usize| x.get(i).copied().unwrap_or_else(T::zero);
+    // The one column of the 9-vector's storage, destructured: no index to check.
+    let [[px, py, pz, vx, vy, vz, wx, wy, wz]] = x.data.0;
     BallState::new(
-        Vec3::new(g(0), g(1), g(2)),
-        Vec3::new(g(3), g(4), g(5)),
-        Vec3::new(g(6), g(7), g(8)),
+        Vec3::new(px, py, pz),
+        Vec3::new(vx, vy, vz),
+        Vec3::new(wx, wy, wz),
     )
 }
 
 /// The time derivative of the state as a 9-vector.
 fn flow<T: Real>(s: &BallState<T>, ball: &BallParams<T>) -> Vec9<T> {
     let (dp, dv, dw) = derivative(s, ball);
-    Vec9::from_column_slice(&[dp.x, dp.y, dp.z, dv.x, dv.y, dv.z, dw.x, dw.y, dw.z])
+    Vec9::from([dp.x, dp.y, dp.z, dv.x, dv.y, dv.z, dw.x, dw.y, dw.z])
 }
 
 /// `A = ∂f/∂x` of the flight model at `s`.

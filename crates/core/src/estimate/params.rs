@@ -11,6 +11,7 @@ pub const MIN_INIT_FRAMES: u8 = 4;
 /// values documented on each field (`docs/estimation.md` explains them), `validate()`
 /// refuses non-finite and out-of-range values.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct EstimatorParams<T: Real> {
     /// Standard deviation of each coordinate of a measured position, m (default 2 mm):
     /// the prior of the adapted noise (`adapt_noise`), or the noise itself without it.

@@ -128,6 +128,7 @@ pub(crate) fn next_bounce<T: Real>(
 /// Where the robot-half bounce is relative to the state handed in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 #[non_exhaustive]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub enum BounceSearch {
     /// Forward first; if the forward rollout finds no robot-half bounce and the ball is over
     /// the robot's half (y < 0), the bounce is taken to be behind it ([`Self::Behind`]).

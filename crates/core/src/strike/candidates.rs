@@ -35,6 +35,7 @@ fn along<T: Real>(y_ref: T, along_m: T) -> Level<T> {
 
 /// How the path is searched and where the candidates go.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct CandidateOptions<T: Real> {
     /// Along-track distance of the first candidate from the bounce's touch point, m
     /// (Su, section 6.2: 0.07).

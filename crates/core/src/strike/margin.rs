@@ -33,6 +33,7 @@ use crate::robot::AXES;
 
 /// The scales of the margin (see the module docs), all > 0.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct MarginParams<T: Real> {
     /// τ_t: the time slack that counts as one unit of margin, s (default 0.1).
     pub time_scale_s: T,

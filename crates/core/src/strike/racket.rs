@@ -59,6 +59,7 @@ pub const MPI_RACKET_RESTITUTION: f64 = 0.78;
 /// How the paddle is allowed to move at the instant of the hit.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 #[non_exhaustive]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub enum PaddleMotion {
     /// Along its own normal: `V = σ N`, the paddle velocity of least magnitude under the
     /// pure mirror law (its tangential part would do nothing there).
@@ -71,6 +72,7 @@ pub enum PaddleMotion {
 
 /// The robot's wrist and stroke limits that make a paddle state infeasible.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct PaddleLimits<T: Real> {
     /// |S| at most this, rad (Yang: ±60°).
     pub yaw_max_rad: T,
@@ -129,6 +131,7 @@ impl<T: Real> PaddleLimits<T> {
 
 /// The racket model and the robot's limits.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct RacketParams<T: Real> {
     /// Normal restitution ε of the rubber, (0, 1].
     pub restitution: T,

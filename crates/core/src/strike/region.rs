@@ -13,6 +13,7 @@ pub(crate) const MAX_DEVIATION: f64 = 60.0;
 
 /// The form of eq 9 outside the optimal region.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub enum RegionPenalty {
     /// `exp(|Δ|) − 1`: 0 at the border, continuous (our reading, default).
     #[default]
@@ -23,6 +24,7 @@ pub enum RegionPenalty {
 
 /// The reading of the direction terms F2, F3 (eqs 18-19).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub enum EnergyReading {
     /// Compare V_b with the incoming velocity reflected by a paddle at rest (along-table
     /// component reversed and scaled by √k_η): minimising F prefers the least change from
@@ -36,6 +38,7 @@ pub enum EnergyReading {
 
 /// The robot's optimal strike region and incoming-velocity ranges (Su, section 4.1), frame M.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct OptimalRegion<T: Real> {
     /// (P_x, P_y, P_z) minimum, frame M, m.
     pub pos_min_m: Vec3<T>,

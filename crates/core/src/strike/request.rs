@@ -15,6 +15,7 @@ use crate::robot::{AXES, GantryLimits};
 /// Where the return must land: a point on the opponent's half (frame T, y > 0) and the
 /// horizontal speed there (Su's p_L and V_xyd, eqs 14-16).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct LandingTarget<T: Real> {
     /// (x_L, y_L), frame T, m.
     pub point_xy_m: Vec2<T>,
@@ -111,6 +112,7 @@ impl<T: Real> Robot<T> {
 
 /// How the desired outgoing velocity is computed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub enum OutgoingMethod {
     /// [`outgoing_velocity_exact`] through the full flight model (default).
     #[default]
@@ -121,6 +123,7 @@ pub enum OutgoingMethod {
 
 /// How "can the robot get there in time" is answered.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub enum ReachCheck {
     /// Travel box, joint limits and the per-axis bound [`min_time_from_state`](super::min_time_from_state) only.
     Bound,
@@ -132,6 +135,7 @@ pub enum ReachCheck {
 /// Everything [`select_strike`] needs besides the strategy, the state, the robot and the
 /// target.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct SelectParams<T: Real> {
     /// The candidates U1 and the path search.
     pub candidates: CandidateOptions<T>,

@@ -71,6 +71,7 @@ impl StrategyKind {
 
 /// A strike-point strategy; the controller may switch it at any frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub enum Strategy<T: Real> {
     /// The first rising crossing of z = `z_m` after the robot-half bounce (Su's baseline,
     /// refs 8-9; default 0.22 m).

@@ -31,6 +31,7 @@ pub fn stage2_weights<T: Real>(limits: &GantryLimits<T>, k: &[T; 3]) -> [T; 3] {
 /// The parameters of Su's two-stage fuzzy decision (the optimal region is
 /// [`SelectParams::region`], shared with the scoring of every strategy).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct FuzzyParams<T: Real> {
     /// The form of eq 9.
     pub penalty: RegionPenalty,

@@ -8,7 +8,7 @@ use pingpong_wire::{Decoder, Device, Message};
 
 fuzz_target!(|data: &[u8]| {
     let mut dec = Decoder::new();
-    let mut dev = Device::new(ControllerConfig::<f32>::default());
+    let mut dev = Device::new(ControllerConfig::<f32>::default()).expect("the default hashes");
     for b in data {
         if let Some(r) = dec.push(*b) {
             let mut sent: u32 = 0;

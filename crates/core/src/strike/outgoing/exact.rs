@@ -14,6 +14,7 @@ const HERMITE_ITERATIONS: u32 = 8;
 
 /// Options of the flight integration ([`fly_to_landing`], [`outgoing_velocity_exact`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct FlightOptions<T: Real> {
     /// RK4 step, s.
     pub dt_s: T,
@@ -292,6 +293,7 @@ pub(crate) fn landing_with_jacobian<T: Real>(
 
 /// Options of [`outgoing_velocity_exact`].
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct ExactOptions<T: Real> {
     /// The flight integration: step, step cap, spin after the hit, net.
     pub flight: FlightOptions<T>,

@@ -139,6 +139,7 @@ impl<T: Real> ShotPhysics<T> {
 /// The net: a vertical plane of constant y that the ball's centre must cross at a height of at
 /// least `top_z_m + ball radius + margin_m`. Its extent along x is not modelled (a wide net).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct NetSpec<T: Real> {
     /// y of the net plane, m.
     pub plane_y_m: T,

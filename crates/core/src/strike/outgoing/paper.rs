@@ -9,6 +9,7 @@ use nalgebra::{Matrix3, SMatrix, SVector};
 
 /// Options of [`outgoing_velocity_paper`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct PaperOptions {
     /// Levenberg–Marquardt iteration cap.
     pub max_iterations: usize,

@@ -16,7 +16,13 @@ use pingpong_wire::{Decoder, Device, MAX_FRAME, encode};
 fn main() -> ! {
     let mut uart = uart::Uart::init();
     let mut decoder = Decoder::new();
-    let mut device = Device::new(ControllerConfig::<f32>::default());
+    // The built-in configuration always hashes (`config_hash`); if it did not, the device
+    // would not answer and the host's read would time out.
+    let Ok(mut device) = Device::new(ControllerConfig::<f32>::default()) else {
+        loop {
+            cortex_m::asm::wfi();
+        }
+    };
     let mut out = [0u8; MAX_FRAME];
     loop {
         let byte = uart.read_byte();
