@@ -277,18 +277,17 @@ pub(super) fn ekf_update<T: Real>(
     let pht: SMatrix<T, 9, 3> = SMatrix::from_fn(|i, j| at(&p, i, j));
     let k = pht * sinv;
     let dx = k * y;
-    let g = |i: usize| dx.get(i).copied().unwrap_or_else(T::zero);
-    track.x.pos += Vec3::new(g(0), g(1), g(2));
-    track.x.vel += Vec3::new(g(3), g(4), g(5));
-    track.x.spin += Vec3::new(g(6), g(7), g(8));
-    // Joseph form: (I − K H) P (I − K H)ᵀ + K R Kᵀ.
-    let kh: Mat9<T> = Mat9::from_fn(|i, j| {
-        if j < 3 {
-            k.get((i, j)).copied().unwrap_or_else(T::zero)
-        } else {
-            T::zero()
-        }
-    });
+    // The 9-vector's one column, destructured: no index to check.
+    let [[d0, d1, d2, d3, d4, d5, d6, d7, d8]] = dx.data.0;
+    track.x.pos += Vec3::new(d0, d1, d2);
+    track.x.vel += Vec3::new(d3, d4, d5);
+    track.x.spin += Vec3::new(d6, d7, d8);
+    // Joseph form: (I − K H) P (I − K H)ᵀ + K R Kᵀ. K H is K's three columns, then zeros.
+    let mut kh_cols = [[T::zero(); 9]; 9];
+    for (dst, src) in kh_cols.iter_mut().zip(k.data.0.iter()) {
+        *dst = *src;
+    }
+    let kh: Mat9<T> = Mat9::from_data(nalgebra::ArrayStorage(kh_cols));
     let ikh = Mat9::identity() - kh;
     let pn = ikh * p * ikh.transpose() + k * r * k.transpose();
     track.p = (pn + pn.transpose()) * lit::<T>(0.5);

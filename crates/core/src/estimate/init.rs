@@ -193,9 +193,9 @@ pub(crate) fn fit<T: Real>(
     }
     let mut cov = Mat9::zeros();
     let k = params.init_cov_scale;
-    let g = |m: &Matrix3<T>, i: usize, j: usize| m.get((i, j)).copied().unwrap_or_else(T::zero);
     for (i, a) in axes.iter().enumerate() {
-        let (n00, n01, n11) = (g(&a.ninv, 0, 0), g(&a.ninv, 0, 1), g(&a.ninv, 1, 1));
+        // The 3 × 3 storage is column-major: [column][row].
+        let [[n00, _, _], [n01, n11, _], _] = a.ninv.data.0;
         set(&mut cov, i, i, k * n00);
         set(&mut cov, i, i + 3, k * n01 / span);
         set(&mut cov, i + 3, i, k * n01 / span);

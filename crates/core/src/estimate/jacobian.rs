@@ -151,7 +151,6 @@ pub fn bounce_jacobian<T: Real>(
     let slip = u.norm();
     let vz_in = -v.z;
     // G = ∂I/∂u (2 × 2), gz = ∂I/∂v_z, with the tangential impulse I = −α u.
-    let zero = T::zero();
     let (g, gz) = if slip > T::default_epsilon() {
         let mu1e = bounce.friction * (T::one() + e);
         let a_slide = mu1e * vz_in / slip;
@@ -169,18 +168,14 @@ pub fn bounce_jacobian<T: Real>(
         (nalgebra::Matrix2::zeros(), nalgebra::Vector2::zeros())
     };
     // ∂I/∂(v_x, v_y, v_z, ω_x, ω_y): u_x = v_x − λ r ω_y, u_y = v_y + λ r ω_x.
-    let col = |c: usize| {
-        nalgebra::Vector2::new(
-            g.get((0, c)).copied().unwrap_or(zero),
-            g.get((1, c)).copied().unwrap_or(zero),
-        )
-    };
+    // G's two columns (its storage is column-major): no index to check.
+    let [col0, col1] = g.data.0.map(|[a, b]| nalgebra::Vector2::new(a, b));
     let d = [
-        (3usize, col(0)),
-        (4, col(1)),
+        (3usize, col0),
+        (4, col1),
         (5, gz),
-        (6, col(1) * lr),
-        (7, col(0) * (-lr)),
+        (6, col1 * lr),
+        (7, col0 * (-lr)),
     ];
     let k = ball.mass_kg * lr / ball.inertia_kg_m2();
     for (c, di) in d {
@@ -220,13 +215,8 @@ pub fn saltation<T: Real>(
     let f_plus = flow(takeoff, ball);
     let jump = (f_plus - m * f_minus) / vz;
     let mut xi = m;
-    for i in 0..9 {
-        set(
-            &mut xi,
-            i,
-            2,
-            at(&m, i, 2) + jump.get(i).copied().unwrap_or(T::zero()),
-        );
+    for (i, ji) in jump.iter().enumerate() {
+        set(&mut xi, i, 2, at(&m, i, 2) + *ji);
     }
     xi
 }
