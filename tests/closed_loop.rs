@@ -4,8 +4,8 @@
 //!
 //! The thresholds are the measured values minus a margin (stated at each assertion): on the
 //! first 40 states with seed 2025 the fuzzy strategy, the margin strategy and the
-//! fixed-height plane each return 34 of the 35 reachable balls (97.1 %); on all 1000 states
-//! (seed 0) they return 98.8 %, 98.5 % and 96.3 % (issue 14, `docs/strike.md`).
+//! fixed-height plane each return 32 of the 33 reachable balls (97.0 %); on all 1000 states
+//! (seed 0) they return 99.0 %, 99.4 % and 96.2 % of 863 (session 6, `docs/strike.md`).
 
 use pingpong::core::control::ControllerConfig;
 use pingpong::core::strike::{MarginParams, Strategy};
@@ -62,18 +62,18 @@ fn fuzzy_returns_the_reachable_real_balls() {
     let s = summarise("fuzzy", SEED, &records, 0, 0.0, 1);
     assert_eq!(s.trials, TRIALS);
     assert!(s.reachable >= 30, "reachable: {}", s.reachable);
-    // Measured 97.1 % (34/35); 88 % is three balls fewer.
+    // Measured 97.0 % (32/33); 90 % is two balls fewer.
     assert!(
-        s.return_rate_reachable >= 0.88,
+        s.return_rate_reachable >= 0.90,
         "legal returns of the reachable balls: {:.3} ({} of {}); misses {:?}",
         s.return_rate_reachable,
         s.returned_reachable,
         s.reachable,
         s.misses_reachable
     );
-    // Measured 39 mm and 5.6 mm.
+    // Measured 35.0 mm and 4.5 mm.
     let landing = s.median_landing_error_m.expect("legal returns");
-    assert!(landing < 0.08, "median landing error {landing} m");
+    assert!(landing < 0.06, "median landing error {landing} m");
     let strike = s.median_strike_error_m.expect("hits");
     assert!(strike < 0.012, "median strike prediction error {strike} m");
     // Every return the referee called legal landed on the opponent's half.
@@ -92,10 +92,10 @@ fn fixed_height_returns_too() {
     let records = run(Strategy::fixed_height(), TRIALS);
     assert_clean(&records);
     let s = summarise("fixed-height", SEED, &records, 0, 0.0, 1);
-    // Measured 97.1 % (34/35; 88.6 % before the selection checked from the current state);
-    // 88 % is three balls fewer.
+    // Measured 97.0 % (32/33; 88.6 % of 35 before the selection checked from the current
+    // state); 90 % is two balls fewer.
     assert!(
-        s.return_rate_reachable >= 0.88,
+        s.return_rate_reachable >= 0.90,
         "legal returns of the reachable balls: {:.3}; misses {:?}",
         s.return_rate_reachable,
         s.misses_reachable
@@ -107,16 +107,16 @@ fn margin_returns_too() {
     let records = run(Strategy::Margin(MarginParams::default()), TRIALS);
     assert_clean(&records);
     let s = summarise("margin", SEED, &records, 0, 0.0, 1);
-    // Measured 97.1 % (34/35); 88 % is three balls fewer.
+    // Measured 97.0 % (32/33); 90 % is two balls fewer.
     assert!(
-        s.return_rate_reachable >= 0.88,
+        s.return_rate_reachable >= 0.90,
         "legal returns of the reachable balls: {:.3}; misses {:?}",
         s.return_rate_reachable,
         s.misses_reachable
     );
-    // Measured 44.7 mm.
+    // Measured 35.4 mm.
     let landing = s.median_landing_error_m.expect("legal returns");
-    assert!(landing < 0.08, "median landing error {landing} m");
+    assert!(landing < 0.06, "median landing error {landing} m");
 }
 
 #[test]

@@ -5,9 +5,10 @@
 //!
 //! The default controller, whose estimator adapts its measurement noise online
 //! (`docs/estimation.md`). Measured on the first 40 real states with seed 2025: the fuzzy
-//! strategy returns 33 of its 35 reachable balls (94.3 %), the fixed-height plane 31 of 35
-//! (88.6 %); on all 1000 states (seed 0) 96.5 % and 92.0 %, against 90.6 % and 83.5 % for
-//! the controller that abandoned on the first refusals and reset its estimator.
+//! strategy returns 31 of its 33 reachable balls (93.9 %), the fixed-height plane 29 of 33
+//! (87.9 %); on all 1000 states (seed 0) 96.6 % and 92.5 % of 863 (session 6), against
+//! 90.6 % and 83.5 % of 859 for the controller that abandoned on the first refusals and
+//! reset its estimator.
 
 use pingpong::core::control::ControllerConfig;
 use pingpong::core::strike::Strategy;
@@ -43,8 +44,8 @@ fn run(strategy: Strategy<f64>) -> Vec<TrialRecord> {
 
 #[test]
 fn returns_at_5_mm_camera_noise() {
-    // Measured 94.3 % and 88.6 %; the bounds are the goal at 5 mm (90 %) and 8
-    // points below the fixed height's measured rate.
+    // Measured 93.9 % and 87.9 % (31 and 29 of 33); the bounds are the goal at 5 mm
+    // (90 %: one ball below fuzzy's) and 8 points below the fixed height's measured rate.
     for (name, strategy, bound) in [
         ("fuzzy", Strategy::default(), 0.90),
         ("fixed-height", Strategy::fixed_height(), 0.80),
@@ -69,8 +70,8 @@ fn returns_at_5_mm_camera_noise() {
             s.reachable,
             s.misses_reachable
         );
-        // Median strike prediction error: measured 13.0 mm (fuzzy) and 13.2 mm (fixed
-        // height) here, 9.0 and 10.0 mm on the 1000 states; 5.1 / 4.5 mm at 2 mm noise.
+        // Median strike prediction error: measured 10.1 mm (fuzzy) and 9.7 mm (fixed
+        // height) here, 8.5 and 7.8 mm on the 1000 states; 4.5 / 3.6 mm at 2 mm noise.
         let strike = s.median_strike_error_m.expect("hits");
         assert!(
             strike < 0.02,

@@ -16,13 +16,24 @@
 
 use pingpong_core::control::{ControllerConfig, ExecutedReach};
 use pingpong_core::math::Vec3;
-use pingpong_core::strike::{MarginParams, OptimalRegion, Robot, Strategy, select_strike};
+use pingpong_core::strike::{
+    MarginParams, OptimalRegion, Robot, Strategy, evaluate_strike, select_strike,
+};
 
 use crate::states::RealState;
 
 /// The training split of the rally states: the first half of `rallies-1000.json` (the rest
 /// is for the evaluation).
 pub const TRAINING_STATES: usize = 500;
+
+/// δ_s of the margin: the median distance along the paddle's normal between the predicted and
+/// the actual contact point of the closed loop's strikes on the training split, m
+/// (`docs/strike.md`, "The margin's scales": the fuzzy strategy, seed 0, 432 strikes).
+pub const MEASURED_STRIKE_ERROR_M: f64 = 0.0006;
+
+/// δ_v of the margin: the median |actual − predicted| incoming velocity of the same
+/// strikes, m/s.
+pub const MEASURED_VELOCITY_ERROR_MPS: f64 = 0.057;
 
 /// The quartiles the region spans.
 pub const QUANTILES: (f64, f64) = (0.25, 0.75);
@@ -135,6 +146,79 @@ pub fn derive_region(
     })
 }
 
+/// The margin strategy's scales derived from `states` (the training split) with `cfg`:
+/// δ_s, δ_v the measured errors ([`MEASURED_STRIKE_ERROR_M`], [`MEASURED_VELOCITY_ERROR_MPS`]);
+/// τ_t, τ_q, ε_L the medians of the time slack s_t, the travel clearance q and the landing
+/// shift ΔL over every stage-1 candidate that passes the selection's own checks (the robot
+/// at rest at home), so that each term of M is 1 at its median; rounded to 1 ms, 0.001 and
+/// 0.1 mm. The other parameters are `MarginParams::default()`'s.
+///
+/// # Errors
+/// Fewer than 4 scored candidates.
+pub fn derive_margin_scales(
+    states: &[RealState],
+    cfg: &ControllerConfig<f64>,
+) -> Result<(MarginParams<f64>, usize), DeriveError> {
+    let robot = Robot {
+        limits: cfg.limits,
+        current: cfg.home.map(|pos| pingpong_core::motion::AxisState {
+            pos,
+            vel: 0.0,
+            acc: 0.0,
+        }),
+        home: cfg.home,
+    };
+    let base = MarginParams {
+        strike_error_m: MEASURED_STRIKE_ERROR_M,
+        velocity_error_mps: MEASURED_VELOCITY_ERROR_MPS,
+        ..MarginParams::default()
+    };
+    let strategy = Strategy::Margin(base);
+    let reach = ExecutedReach::new(cfg);
+    let mut terms: [Vec<f64>; 3] = Default::default();
+    for s in states {
+        let Ok(e) = evaluate_strike(
+            &strategy,
+            &s.state,
+            0.0,
+            &cfg.model,
+            &robot,
+            &cfg.target,
+            &cfg.select,
+            &reach,
+        ) else {
+            continue;
+        };
+        for m in e.tables.stage1.as_slice().iter().filter_map(|r| r.margin) {
+            for (t, x) in
+                terms
+                    .iter_mut()
+                    .zip([m.time_slack_s, m.travel_clearance, m.landing_shift_m])
+            {
+                t.push(x);
+            }
+        }
+    }
+    let n = terms[0].len();
+    if n < 4 {
+        return Err(DeriveError::TooFewStrikes(n));
+    }
+    let mut med = [0.0; 3];
+    for ((t, m), unit) in terms.iter_mut().zip(med.iter_mut()).zip([1e-3, 1e-3, 1e-4]) {
+        t.sort_by(f64::total_cmp);
+        *m = (quantile(t, 0.5) / unit).round() * unit;
+    }
+    Ok((
+        MarginParams {
+            time_scale_s: med[0],
+            travel_scale: med[1],
+            landing_tol_m: med[2],
+            ..base
+        },
+        n,
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -168,6 +252,33 @@ mod tests {
         }
         // Not Su's region: this gantry's balls are struck nearer the robot.
         assert!(c.pos_max_m.y < OptimalRegion::<f64>::su_paper().pos_min_m.y);
+    }
+
+    /// The margin's default scales are what [`derive_margin_scales`] gives on the training
+    /// split (within one unit of its rounding).
+    #[test]
+    fn the_committed_margin_scales_are_reproduced() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../data/deepmind/rallies-1000.json"
+        );
+        let states = crate::states::load_states(path).expect("the rally states");
+        let cfg = crate::RunConfig::default().controller_config();
+        let (d, n) = derive_margin_scales(&states[..TRAINING_STATES], &cfg).expect("derived");
+        assert!(n > TRAINING_STATES, "{n} candidates");
+        let c = MarginParams::<f64>::default();
+        for (got, committed, unit) in [
+            (d.time_scale_s, c.time_scale_s, 1e-3),
+            (d.travel_scale, c.travel_scale, 1e-3),
+            (d.landing_tol_m, c.landing_tol_m, 1e-4),
+            (d.strike_error_m, c.strike_error_m, 1e-12),
+            (d.velocity_error_mps, c.velocity_error_mps, 1e-12),
+        ] {
+            assert!(
+                (got - committed).abs() <= unit * 1.001,
+                "derived {d:?}, committed {c:?}: re-run `pingpong-sim derive-region`"
+            );
+        }
     }
 
     #[test]

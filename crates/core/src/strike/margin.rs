@@ -23,12 +23,14 @@
 
 #![cfg_attr(not(feature = "margin"), allow(dead_code, unused_imports))]
 
-use super::candidates::CandidateList;
+use super::candidates::{CandidateList, MAX_CANDIDATES, points_along};
 use super::error::{StrikeError, check_finite};
 use super::feasibility::{Ctx, Deepest, Refusal, Shot};
 use super::outgoing::exact::landing_with_jacobian;
-use super::tables::{Strike, StrikeSource, StrikeTables};
+use super::su_select::steps_between;
+use super::tables::{MAX_STAGE2, Stage2Row, Strike, StrikeSource, StrikeTables};
 use crate::math::{Mat3, Real, Vec3, lit};
+use crate::predict::RobotBounce;
 use crate::robot::AXES;
 
 /// The scales of the margin (see the module docs), all > 0.
@@ -46,16 +48,22 @@ pub struct MarginParams<T: Real> {
     pub strike_error_m: T,
     /// δ_v: the error of the predicted incoming velocity, m/s (default 0.05).
     pub velocity_error_mps: T,
+    /// Stage 2: points placed evenly inside (p_{j−1}, p_{j+1}) around the stage-1
+    /// candidate j of the largest margin, at p_{j−1} + k (p_{j+1} − p_{j−1}) / (n + 1),
+    /// k = 1 … n (default 4, none on a stage-1 point; 0: no refinement; at most
+    /// [`MAX_STAGE2`]).
+    pub stage2_points: usize,
 }
 
 impl<T: Real> Default for MarginParams<T> {
     fn default() -> Self {
         Self {
-            time_scale_s: lit(0.1),
-            travel_scale: lit(0.1),
-            landing_tol_m: lit(0.1),
-            strike_error_m: lit(0.005),
-            velocity_error_mps: lit(0.05),
+            time_scale_s: lit(0.366),
+            travel_scale: lit(0.097),
+            landing_tol_m: lit(0.0252),
+            strike_error_m: lit(0.0006),
+            velocity_error_mps: lit(0.057),
+            stage2_points: 4,
         }
     }
 }
@@ -73,6 +81,11 @@ impl<T: Real> MarginParams<T> {
             if v <= T::zero() {
                 return Err(StrikeError::InvalidInput("margin scales must be > 0"));
             }
+        }
+        if self.stage2_points > MAX_STAGE2 {
+            return Err(StrikeError::InvalidInput(
+                "margin stage2_points must be at most MAX_STAGE2 (16)",
+            ));
         }
         Ok(())
     }
@@ -187,17 +200,42 @@ pub(crate) fn score<T: Real>(
     })
 }
 
-/// The margin strategy over the stage-1 candidates: every candidate that passed the position
-/// checks is fully checked and scored; the planner checks them by decreasing margin (ties:
-/// the earlier point) until one passes.
+/// The start of the next exact solve: the linear extrapolation of the two last solutions at
+/// evenly spaced points (`[last, before]`), or the last one.
+fn extrapolate<T: Real>(last: &[Option<Vec3<T>>; 2]) -> Option<Vec3<T>> {
+    match last {
+        [Some(a), Some(b)] => Some(*a + (*a - *b)),
+        [Some(a), None] => Some(*a),
+        _ => None,
+    }
+}
+
+/// The largest margin of `scored` (ties: the earlier point).
+fn best<T: Real>(scored: &[Option<(T, Strike<T>)>]) -> Option<(usize, T)> {
+    let mut best: Option<(usize, T)> = None;
+    for (j, s) in scored.iter().enumerate() {
+        if let Some((m, _)) = s
+            && best.is_none_or(|(_, b)| *m > b)
+        {
+            best = Some((j, *m));
+        }
+    }
+    best
+}
+
+/// The margin strategy: every candidate that passed the position checks is fully checked
+/// and scored (stage 1); around the stage-1 candidate of the largest margin,
+/// `stage2_points` points inside its path neighbours' interval are checked and scored too
+/// (stage 2); the planner checks the scored points of both stages by decreasing margin
+/// (ties: stage 2, then the earlier point) until one passes.
 pub(crate) fn margin_select<T: Real>(
     ctx: &Ctx<'_, T>,
     p: &MarginParams<T>,
     cands: &CandidateList<T>,
+    bounce: &RobotBounce<T>,
     tables: &mut StrikeTables<T>,
 ) -> Result<Strike<T>, StrikeError> {
-    let mut scored: [Option<(T, Strike<T>)>; super::candidates::MAX_CANDIDATES] =
-        [None; super::candidates::MAX_CANDIDATES];
+    let mut scored: [Option<(T, Strike<T>)>; MAX_CANDIDATES] = [None; MAX_CANDIDATES];
     let mut deepest = Deepest::default();
     // The exact solutions at the two previous candidates: the next solve starts from their
     // linear extrapolation (the candidates are evenly spaced along the path).
@@ -213,13 +251,8 @@ pub(crate) fn margin_select<T: Real>(
             last = [None, None];
             continue;
         }
-        let guess = match last {
-            [Some(a), Some(b)] => Some(a + (a - b)),
-            [Some(a), None] => Some(a),
-            _ => None,
-        };
         let result = ctx
-            .check_full_shot(c, StrikeSource::Stage1(j), guess)
+            .check_full_shot(c, StrikeSource::Stage1(j), extrapolate(&last))
             .and_then(|(s, shot)| {
                 let m = score(ctx, p, &s, &shot).map_err(Refusal::at(2))?;
                 Ok((s, shot, m))
@@ -242,28 +275,96 @@ pub(crate) fn margin_select<T: Real>(
             }
         }
     }
-    // By decreasing margin, the planner last (bounded by the candidates).
-    for _ in 0..scored.len() {
-        let mut best: Option<(usize, T)> = None;
-        for (j, s) in scored.iter().enumerate() {
-            if let Some((m, _)) = s
-                && best.is_none_or(|(_, b)| *m > b)
-            {
-                best = Some((j, *m));
-            }
+    // Stage 2 around the best stage-1 candidate j: n points inside (p_{j−1}, p_{j+1}).
+    let mut scored2: [Option<(T, Strike<T>)>; MAX_STAGE2] = [None; MAX_STAGE2];
+    let list = cands.as_slice();
+    if let Some((j, _)) = best(&scored)
+        && p.stage2_points > 0
+        && let (Some(lo), Some(hi)) = (
+            list.get(j.saturating_sub(1)).or(list.get(j)),
+            list.get(j + 1).or(list.get(j)),
+        )
+    {
+        let n = p.stage2_points;
+        let mut alongs = [T::zero(); MAX_STAGE2];
+        let span = hi.along_m - lo.along_m;
+        for (k, a) in alongs.iter_mut().take(n).enumerate() {
+            *a = lo.along_m + span * lit::<T>((k + 1) as f64) / lit::<T>((n + 1) as f64);
         }
-        let Some((j, _)) = best else {
-            break;
+        let rollout = &ctx.params.candidates.rollout;
+        let steps = steps_between(lo.t_s, hi.t_s, rollout.dt_s, rollout.max_steps);
+        let mut pts = CandidateList::new();
+        points_along(
+            &lo.point(),
+            bounce.touch.y,
+            alongs.get(..n).unwrap_or(&[]),
+            ctx.model,
+            rollout.dt_s,
+            steps,
+            &mut pts,
+        );
+        let mut last: [Option<Vec3<T>>; 2] = [None, None];
+        for (i, (c, slot)) in pts.as_slice().iter().zip(scored2.iter_mut()).enumerate() {
+            let result = ctx
+                .check_full_shot(c, StrikeSource::Stage2(i), extrapolate(&last))
+                .and_then(|(s, shot)| {
+                    let m = score(ctx, p, &s, &shot).map_err(Refusal::at(2))?;
+                    Ok((s, shot, m))
+                });
+            let (margin, status) = match result {
+                Ok((s, shot, m)) => {
+                    *slot = Some((m.margin, s));
+                    let [prev, _] = last;
+                    last = if shot.landing_jacobian.is_some() {
+                        [Some(s.outgoing_velocity), prev]
+                    } else {
+                        [None, None]
+                    };
+                    (Some(m), Ok(()))
+                }
+                Err(r) => {
+                    deepest.note(r);
+                    last = [None, None];
+                    (None, Err(r.err))
+                }
+            };
+            // Capacities are equal: the push cannot fail.
+            let _ = tables.stage2.push(Stage2Row {
+                candidate: *c,
+                energy: None,
+                distance: None,
+                margin,
+                status,
+            });
+        }
+    }
+    // By decreasing margin over both stages, the planner last (bounded by the points).
+    for _ in 0..(MAX_CANDIDATES + MAX_STAGE2) {
+        let (b1, b2) = (best(&scored), best(&scored2));
+        let stage2 = match (b1, b2) {
+            (_, None) => false,
+            (None, Some(_)) => true,
+            (Some((_, m1)), Some((_, m2))) => m2 >= m1,
         };
-        let Some((_, s)) = scored.get_mut(j).and_then(Option::take) else {
+        let (pool, j) = match (stage2, b1, b2) {
+            (true, _, Some((j, _))) => (&mut scored2[..], j),
+            (false, Some((j, _)), _) => (&mut scored[..], j),
+            _ => break,
+        };
+        let Some((_, s)) = pool.get_mut(j).and_then(Option::take) else {
             break;
         };
         match ctx.check_planner(&s) {
             Ok(()) => return Ok(s),
             Err(r) => {
                 deepest.note(r);
-                if let Some(row) = tables.stage1.as_mut_slice().get_mut(j) {
-                    row.status = Err(r.err);
+                let status = Err(r.err);
+                if stage2 {
+                    if let Some(row) = tables.stage2.as_mut_slice().get_mut(j) {
+                        row.status = status;
+                    }
+                } else if let Some(row) = tables.stage1.as_mut_slice().get_mut(j) {
+                    row.status = status;
                 }
             }
         }

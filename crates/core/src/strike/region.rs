@@ -61,26 +61,26 @@ impl<T: Real> OptimalRegion<T> {
     /// Stage 1's region derived for the default gantry, racket, landing target and the ball
     /// distribution of the real rally states (issue 14): the quartiles (25 % … 75 %) of the
     /// `margin` strategy's strikes on the training split (the first 500 states of
-    /// `data/deepmind/rallies-1000.json`, 410 with a strike), the robot at rest at home,
+    /// `data/deepmind/rallies-1000.json`, 427 with a strike), the robot at rest at home,
     /// rounded outward to 1 mm and 0.01 m/s. Reproduced by `pingpong-sim derive-region
     /// --states data/deepmind/rallies-1000.json` (`pingpong_sim::region`, whose test compares
     /// with these numbers; `docs/strike.md`, "The derived region"). Frame M:
     ///
     /// | | min | max |
     /// |---|---|---|
-    /// | X_M, m | −0.212 | 0.332 |
-    /// | Y_M, m | 0.240 | 0.518 |
-    /// | Z, m | 0.235 | 0.277 |
+    /// | X_M, m | −0.217 | 0.359 |
+    /// | Y_M, m | 0.181 | 0.417 |
+    /// | Z, m | 0.233 | 0.325 |
     /// | V_x, m/s | −0.42 | 0.66 |
-    /// | V_y, m/s | −3.53 | −2.69 |
-    /// | V_z, m/s | 1.35 | 2.05 |
+    /// | V_y, m/s | −3.54 | −2.68 |
+    /// | V_z, m/s | 0.88 | 1.90 |
     pub fn derived() -> Self {
         let v = |x: f64, y: f64, z: f64| Vec3::new(lit::<T>(x), lit(y), lit(z));
         Self {
-            pos_min_m: v(-0.212, 0.240, 0.235),
-            pos_max_m: v(0.332, 0.518, 0.277),
-            vel_min_mps: v(-0.42, -3.53, 1.35),
-            vel_max_mps: v(0.66, -2.69, 2.05),
+            pos_min_m: v(-0.217, 0.181, 0.233),
+            pos_max_m: v(0.359, 0.417, 0.325),
+            vel_min_mps: v(-0.42, -3.54, 0.88),
+            vel_max_mps: v(0.66, -2.68, 1.90),
         }
     }
 

@@ -305,7 +305,7 @@ fn evaluate_with<T: Real, R>(
     let strike = match (strategy, crossing) {
         (Strategy::Fuzzy(f), _) => fuzzy_select(&ctx, f, &cands.list, &cands.bounce, &mut tables),
         #[cfg(feature = "margin")]
-        (Strategy::Margin(m), _) => margin_select(&ctx, m, &cands.list, &mut tables),
+        (Strategy::Margin(m), _) => margin_select(&ctx, m, &cands.list, &cands.bounce, &mut tables),
         #[cfg(not(feature = "margin"))]
         (Strategy::Margin(_), _) => Err(StrikeError::InvalidInput(
             "the margin strategy is not in this build (cargo feature margin)",

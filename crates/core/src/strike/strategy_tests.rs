@@ -833,8 +833,23 @@ fn no_nan_on_random_inputs_f32() {
     no_nan_on_random_inputs::<f32>(300);
 }
 
-/// The margin strategy on the default gantry: it returns the fully checked candidate with
-/// the largest margin M = min(s_t/τ_t, q/τ_q, ε_L/ΔL), and each term is what it says.
+/// The margin score of the chosen strike, from the table of its stage.
+fn chosen_margin(
+    e: &StrikeEvaluation<f64>,
+    s: &Strike<f64>,
+) -> super::super::margin::MarginScore<f64> {
+    match s.source {
+        StrikeSource::Stage1(j) => e.tables.stage1.as_slice()[j].margin,
+        StrikeSource::Stage2(i) => e.tables.stage2.as_slice()[i].margin,
+        StrikeSource::Crossing => None,
+    }
+    .expect("scored")
+}
+
+/// The margin strategy on the default gantry: it returns the fully checked point with the
+/// largest margin M = min(s_t/τ_t, q/τ_q, ε_L/ΔL) of both stages, and each term is what it
+/// says; stage 2's points lie inside the path neighbours of the best stage-1 candidate, and
+/// without stage 2 the strike is a stage-1 candidate with a margin no larger.
 #[test]
 fn margin_picks_the_largest_margin() {
     let model = BallModel::<f64>::default();
@@ -844,19 +859,53 @@ fn margin_picks_the_largest_margin() {
     let e = evaluate(&Strategy::Margin(p), &rally(), &model, &robot, &params);
     assert_eq!(e.kind, StrategyKind::Margin);
     let s = e.strike.expect("a strike");
-    let StrikeSource::Stage1(j) = s.source else {
-        panic!("a stage-1 candidate: {:?}", s.source);
-    };
+    let chosen = chosen_margin(&e, &s);
     let rows = e.tables.stage1.as_slice();
-    let chosen = rows[j].margin.expect("scored");
     let scored = rows.iter().filter(|r| r.margin.is_some()).count();
     assert!(scored >= 3, "{scored} scored");
-    // The largest of the candidates that passed (the planner accepted the first asked).
+    // The largest of the points that passed (the planner accepted the first asked).
     for (k, r) in rows.iter().enumerate() {
         if let (Some(m), Ok(())) = (r.margin, r.status) {
             assert!(m.margin <= chosen.margin, "row {k}: {m:?} > {chosen:?}");
         }
     }
+    let stage2 = e.tables.stage2.as_slice();
+    assert_eq!(stage2.len(), p.stage2_points);
+    for (i, r) in stage2.iter().enumerate() {
+        if let (Some(m), Ok(())) = (r.margin, r.status) {
+            assert!(m.margin <= chosen.margin, "stage 2 {i}: {m:?} > {chosen:?}");
+        }
+    }
+    // Stage 2 inside the neighbours of the best stage-1 candidate.
+    let best1 = rows
+        .iter()
+        .enumerate()
+        .filter_map(|(j, r)| r.margin.map(|m| (j, m.margin)))
+        .fold(None, |b: Option<(usize, f64)>, (j, m)| match b {
+            Some((_, bm)) if bm >= m => b,
+            _ => Some((j, m)),
+        })
+        .expect("a scored candidate")
+        .0;
+    let lo = rows[best1.saturating_sub(1)].candidate.along_m;
+    let hi = rows[(best1 + 1).min(rows.len() - 1)].candidate.along_m;
+    for r in stage2 {
+        let a = r.candidate.along_m;
+        assert!(lo < a && a < hi, "{lo} < {a} < {hi}");
+    }
+    let off = super::super::margin::MarginParams {
+        stage2_points: 0,
+        ..p
+    };
+    let e1 = evaluate(&Strategy::Margin(off), &rally(), &model, &robot, &params);
+    let s1 = e1.strike.expect("a strike");
+    assert!(
+        matches!(s1.source, StrikeSource::Stage1(_)),
+        "{:?}",
+        s1.source
+    );
+    assert!(e1.tables.stage2.as_slice().is_empty());
+    assert!(chosen_margin(&e1, &s1).margin <= chosen.margin);
     // The terms.
     assert!((chosen.time_slack_s - (s.time_left_s - s.min_time_s)).abs() < 1e-12);
     let expect = (chosen.time_slack_s / p.time_scale_s)
@@ -893,10 +942,7 @@ fn margin_landing_shift_matches_a_finite_difference() {
     };
     let e = evaluate(&Strategy::Margin(p), &rally(), &model, &robot, &params);
     let s = e.strike.expect("a strike");
-    let StrikeSource::Stage1(j) = s.source else {
-        panic!("stage 1");
-    };
-    let m = e.tables.stage1.as_slice()[j].margin.expect("scored");
+    let m = chosen_margin(&e, &s);
     let phys = ShotPhysics::from_ball(&model.ball);
     let flight = params.exact.flight;
     let normal = nalgebra::Unit::new_normalize(s.paddle.normal);

@@ -288,6 +288,7 @@ pub(crate) fn stage2<T: Real>(
             candidate: *c,
             energy,
             distance: None,
+            margin: None,
             status: result.map(|_| ()).map_err(|r| r.err),
         });
         *slot = result.ok();

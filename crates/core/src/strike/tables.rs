@@ -52,6 +52,8 @@ pub struct Stage2Row<T: Real> {
     pub energy: Option<[T; 3]>,
     /// d_j of eq 6 among the feasible points.
     pub distance: Option<T>,
+    /// The margin terms (the margin strategy's stage 2, when the full check passed).
+    pub margin: Option<MarginScore<T>>,
     /// `Ok` or why the point was refused.
     pub status: Result<(), StrikeError>,
 }
@@ -62,6 +64,7 @@ impl<T: Real> Default for Stage2Row<T> {
             candidate: Candidate::default(),
             energy: None,
             distance: None,
+            margin: None,
             status: Ok(()),
         }
     }

@@ -759,6 +759,13 @@ fn derive(a: &DeriveArgs, cfg: &RunConfig) -> Result<(), CliError> {
         f(&r.vel_min_mps, 2),
         f(&r.vel_max_mps, 2)
     );
+    let (m, n) = pingpong_sim::region::derive_margin_scales(train, &cfg.controller_config())
+        .map_err(|e| CliError::AllFailed(e.to_string()))?;
+    println!(
+        "margin scales from {n} candidates: time {:.3} s, travel {:.3}, landing {:.4} m \
+         (strike error {} m, velocity error {} m/s)",
+        m.time_scale_s, m.travel_scale, m.landing_tol_m, m.strike_error_m, m.velocity_error_mps
+    );
     Ok(())
 }
 
