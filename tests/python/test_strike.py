@@ -305,10 +305,10 @@ def test_fuzzy_stage1_agrees_with_fuzzy_decide() -> None:
     assert all((r is None) == f for r, f in zip(t.reasons, t.feasible))
     # Stage 1 = Su eqs 3-7 on the feasible candidates with eq 10's weights a_i = 1/range_i
     # of the default region, the one derived for this gantry (docs/strike.md, "The derived
-    # region"): X_M -0.212..0.332, Y_M 0.240..0.518, Z 0.235..0.277 m, V -0.42..0.66,
-    # -3.53..-2.69, 1.35..2.05 m/s.
-    lo = np.array([-0.212, 0.240, 0.235, -0.42, -3.53, 1.35])
-    hi = np.array([0.332, 0.518, 0.277, 0.66, -2.69, 2.05])
+    # region"): X_M -0.217..0.359, Y_M 0.181..0.417, Z 0.233..0.325 m, V -0.42..0.66,
+    # -3.54..-2.68, 0.88..1.90 m/s.
+    lo = np.array([-0.217, 0.181, 0.233, -0.42, -3.54, 0.88])
+    hi = np.array([0.359, 0.417, 0.325, 0.66, -2.68, 1.90])
     ranges = hi - lo
     idx = np.flatnonzero(t.feasible)
     i, d = pingpong.fuzzy_decide(t.criteria[:, idx], 1.0 / ranges)

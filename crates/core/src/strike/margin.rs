@@ -1,5 +1,6 @@
 //! The `margin` strategy (ours, beyond the papers): among the candidates that pass every
-//! check, the one with the largest robustness margin — the weakest of its time slack, its
+//! check, and a stage-2 refinement around the best of them, the one with the largest
+//! robustness margin — the weakest of its time slack, its
 //! clearance from the axis limits and how little its landing point moves for a given strike
 //! error (`docs/strike.md`, "The margin strategy").
 //!
@@ -33,20 +34,23 @@ use crate::math::{Mat3, Real, Vec3, lit};
 use crate::predict::RobotBounce;
 use crate::robot::AXES;
 
-/// The scales of the margin (see the module docs), all > 0.
+/// The scales of the margin (see the module docs), all > 0. The defaults are derived on the
+/// training half of the rally states (`pingpong_sim::region::derive_margin_scales`,
+/// `docs/strike.md`, "The margin strategy"): δ_s, δ_v the measured median strike errors,
+/// τ_t, τ_q, ε_L the medians of their terms over the training candidates.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct MarginParams<T: Real> {
-    /// τ_t: the time slack that counts as one unit of margin, s (default 0.1).
+    /// τ_t: the time slack that counts as one unit of margin, s (default 0.366).
     pub time_scale_s: T,
     /// τ_q: the travel clearance (fraction of an axis's travel) that counts as one unit
-    /// (default 0.1).
+    /// (default 0.097).
     pub travel_scale: T,
-    /// ε_L: the landing shift that counts as one unit, m (default 0.1).
+    /// ε_L: the landing shift that counts as one unit, m (default 0.0252).
     pub landing_tol_m: T,
-    /// δ_s: the paddle position error along its normal, m (default 5 mm).
+    /// δ_s: the paddle position error along its normal, m (default 0.6 mm).
     pub strike_error_m: T,
-    /// δ_v: the error of the predicted incoming velocity, m/s (default 0.05).
+    /// δ_v: the error of the predicted incoming velocity, m/s (default 0.057).
     pub velocity_error_mps: T,
     /// Stage 2: points placed evenly inside (p_{j−1}, p_{j+1}) around the stage-1
     /// candidate j of the largest margin, at p_{j−1} + k (p_{j+1} − p_{j−1}) / (n + 1),

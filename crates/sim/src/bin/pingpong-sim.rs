@@ -68,8 +68,9 @@ enum Command {
     Trials(TrialsArgs),
     /// A rally: robot against the world's opponent, from a launched ball.
     Rally(RallyArgs),
-    /// Derives stage 1's optimal region from the training rally states (`docs/strike.md`,
-    /// "The derived region") and prints it.
+    /// Derives stage 1's optimal region and the margin strategy's scales from the training
+    /// rally states (`docs/strike.md`, "The derived region", "The margin strategy") and
+    /// prints them.
     DeriveRegion(DeriveArgs),
     /// Passes wire frames from a vision system on UDP to a microcontroller on a serial line,
     /// and its replies back (docs/wire.md, "The bridge"); until Ctrl-C.
