@@ -199,7 +199,7 @@ def racket_for(
 class StrikePoint:
     """The chosen strike (frame T unless named ``_robot``)."""
 
-    #: ``"crossing"`` (plane strategies), ``"stage1"`` (fuzzy fallback) or ``"stage2"``.
+    #: ``"crossing"`` (plane strategies), ``"stage1"`` (fuzzy fallback, margin) or ``"stage2"`` (fuzzy, margin).
     source: str
     #: Index into the stage-1 candidates or the stage-2 points (-1 for a crossing).
     index: int

@@ -127,8 +127,9 @@ def test_the_selection_is_the_executed_strike(traces: dict[str, list[TrialTrace]
             if name == "fuzzy":
                 assert len(e.tables.stage2_positions) >= 1
             elif name == "margin":
-                # The margin strategy chooses among the stage-1 candidates, fully checked.
-                assert e.strike.source == "stage1"
+                # The margin strategy chooses among the stage-1 candidates and its stage-2
+                # points, fully checked.
+                assert e.strike.source in ("stage1", "stage2")
             else:
                 assert e.strike.source == "crossing"
                 if name == "fixed-height":
