@@ -5,10 +5,10 @@
 //!
 //! The default controller, whose estimator adapts its measurement noise online
 //! (`docs/estimation.md`). Measured on the first 40 real states with seed 2025: the fuzzy
-//! strategy returns 31 of its 33 reachable balls (93.9 %), the fixed-height plane 29 of 33
-//! (87.9 %); on all 1000 states (seed 0) 96.6 % and 92.5 % of 863 (session 6), against
-//! 90.6 % and 83.5 % of 859 for the controller that abandoned on the first refusals and
-//! reset its estimator.
+//! strategy and the fixed-height plane each return 32 of their 33 reachable balls (97.0 %);
+//! on all 1000 states (seed 0) 97.8 % and 94.7 % of 863 (session 6), against 90.6 % and
+//! 83.5 % of 859 for the controller that abandoned on the first refusals and reset its
+//! estimator.
 
 use pingpong::core::control::ControllerConfig;
 use pingpong::core::strike::Strategy;
@@ -44,11 +44,11 @@ fn run(strategy: Strategy<f64>) -> Vec<TrialRecord> {
 
 #[test]
 fn returns_at_5_mm_camera_noise() {
-    // Measured 93.9 % and 87.9 % (31 and 29 of 33); the bounds are the goal at 5 mm
-    // (90 %: one ball below fuzzy's) and 8 points below the fixed height's measured rate.
+    // Measured 97.0 % and 97.0 % (32 of 33); the bounds are two balls below (90 %, also the
+    // issue's goal at 5 mm).
     for (name, strategy, bound) in [
         ("fuzzy", Strategy::default(), 0.90),
-        ("fixed-height", Strategy::fixed_height(), 0.80),
+        ("fixed-height", Strategy::fixed_height(), 0.90),
     ] {
         let records = run(strategy);
         for r in &records {
@@ -70,8 +70,8 @@ fn returns_at_5_mm_camera_noise() {
             s.reachable,
             s.misses_reachable
         );
-        // Median strike prediction error: measured 10.1 mm (fuzzy) and 9.7 mm (fixed
-        // height) here, 8.5 and 7.8 mm on the 1000 states; 4.5 / 3.6 mm at 2 mm noise.
+        // Median strike prediction error: measured 7.4 mm (fuzzy) and 9.9 mm (fixed
+        // height) here, 8.2 and 7.3 mm on the 1000 states; 4.5 / 3.6 mm at 2 mm noise.
         let strike = s.median_strike_error_m.expect("hits");
         assert!(
             strike < 0.02,
