@@ -53,6 +53,13 @@ pub struct ControllerConfig<T: Real> {
     pub hysteresis_s: T,
     /// Frames in a row a jumped selection must persist before it replaces the current one.
     pub reselect_frames: u8,
+    /// In an approach, a frame whose prediction at the planned strike time is within
+    /// `keep_pos_m` (position, m) and `keep_vel_mps` (velocity, m/s) of the planned ball keeps
+    /// the plan without a re-selection (defaults 3 mm and 0.03 m/s; 0 re-selects on every
+    /// frame).
+    pub keep_pos_m: T,
+    /// See `keep_pos_m`.
+    pub keep_vel_mps: T,
     /// Frames in a row whose selection fails on a confident prediction, after the
     /// robot-half bounce was seen, before the ball is abandoned as unreachable.
     pub abandon_frames: u8,
@@ -101,6 +108,8 @@ impl<T: Real> Default for ControllerConfig<T> {
             commit_s: lit(0.03),
             hysteresis_s: lit(0.04),
             reselect_frames: 3,
+            keep_pos_m: lit(0.003),
+            keep_vel_mps: lit(0.03),
             abandon_frames: 3,
             paddle_radius_m: lit(0.075),
             confidence_sigmas: lit(3.0),
@@ -154,6 +163,11 @@ impl<T: Real> ControllerConfig<T> {
         if !positive(self.confidence_sigmas) || self.confidence_sigmas > lit(10.0) {
             return Err(ControlError::InvalidInput(
                 "confidence_sigmas must be in (0, 10]",
+            ));
+        }
+        if !nonneg(self.keep_pos_m) || !nonneg(self.keep_vel_mps) {
+            return Err(ControlError::InvalidInput(
+                "keep_pos_m and keep_vel_mps must be finite and >= 0",
             ));
         }
         if !nonneg(self.preposition_hysteresis_m) || self.preposition_hysteresis_m > lit(1.0) {

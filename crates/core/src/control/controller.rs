@@ -13,7 +13,9 @@ use crate::motion::AxisState;
 use crate::plan::{
     PlanError, StrikeInput, StrikeTrajectory, check_strike, plan_stop, plan_strike_into,
 };
-use crate::predict::{BounceSelector, Direction, Plane, PredictOptions, predict_crossing};
+use crate::predict::{
+    BounceSelector, Direction, FlightPoint, Plane, PredictOptions, predict_crossing,
+};
 use crate::robot::AXES;
 use crate::strike::{
     BounceSearch, Robot, SelectParams, Strategy, StrategyKind, StrikeEvaluation, choose_strike,
@@ -22,6 +24,12 @@ use crate::strike::{
 
 /// Frames of the estimator's window.
 pub const WINDOW: usize = 16;
+
+/// The step of the prediction that decides whether a frame keeps the plan, s (the strike
+/// candidates' step, `strike::CandidateOptions`).
+const KEEP_STEP_S: f64 = 0.02;
+/// At most this many steps (2 s ahead): beyond, the frame re-selects.
+const KEEP_MAX_STEPS: usize = 100;
 
 /// Where the hitting cycle is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -406,6 +414,9 @@ impl<T: Real> Controller<T> {
             }
             return self.abandon(now_us, AbandonReason::BallGone);
         }
+        if self.keeps_plan(now_us, &now) {
+            return None;
+        }
         let mut event = None;
         if self.phase == Phase::Waiting && !self.given_up {
             self.phase = Phase::Tracking;
@@ -662,6 +673,37 @@ impl<T: Real> Controller<T> {
             sigma_m: self.est.predict(t_us).ok().map(|e| e.pos_sigma_m),
             predicted: true,
         }
+    }
+
+    /// `true` in an approach when the new estimate, predicted to the planned strike time, is
+    /// within `keep_pos_m` and `keep_vel_mps` of the planned ball: the plan stands without a
+    /// re-selection (the paddle meets the ball as planned within that tolerance).
+    /// The state alone is predicted (the model's rollout in steps of `KEEP_STEP_S`, a table
+    /// touch bounced inside its step, the last step to the strike time), not its covariance.
+    fn keeps_plan(&self, now_us: u64, now: &Estimate<T>) -> bool {
+        let Some(cur) = self.strike.filter(|_| self.phase == Phase::Approach) else {
+            return false;
+        };
+        if !(self.cfg.keep_pos_m > T::zero() && self.cfg.keep_vel_mps > T::zero()) {
+            return false;
+        }
+        let left: T = secs_from_us(cur.t_hit_us.saturating_sub(now_us));
+        let step = lit::<T>(KEEP_STEP_S);
+        let mut at = FlightPoint {
+            t_s: T::zero(),
+            state: now.state,
+            dwell_left_s: now.contact_left_s,
+        };
+        for _ in 0..KEEP_MAX_STEPS {
+            let h = (left - at.t_s).min(step);
+            if h <= T::zero() {
+                break;
+            }
+            at = at.advance(h, self.est.model());
+        }
+        at.t_s >= left
+            && (at.state.pos - cur.ball.pos).norm() <= self.cfg.keep_pos_m
+            && (at.state.vel - cur.ball.vel).norm() <= self.cfg.keep_vel_mps
     }
 
     /// `true` when the ball, after its robot-half bounce, is falling below the lowest

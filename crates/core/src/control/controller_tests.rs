@@ -579,3 +579,32 @@ fn the_reach_check_keeps_the_refinement_of_the_selected_strike() {
     assert!(reach.refined(&other).is_none());
     assert!(ExecutedReach::new(&cfg).refined(&c.strike).is_none());
 }
+
+#[test]
+fn a_frame_that_does_not_move_the_prediction_keeps_the_plan() {
+    // Noise-free frames: once planned, a frame whose prediction at the planned strike time
+    // stays within keep_pos_m / keep_vel_mps keeps the plan (no event, the same plan id);
+    // with the tolerances at 0 every such frame re-plans.
+    let tr = incoming();
+    let count = |cfg: ControllerConfig<f64>| {
+        let r = run(cfg, &tr, 0.0, usize::MAX, usize::MAX, 1500);
+        within_limits(&cfg, &r.cmds);
+        let planned = r
+            .cmds
+            .iter()
+            .filter(|c| c.event == Some(ControlEvent::Planned))
+            .count();
+        let hit = r.cmds.iter().any(|c| c.event == Some(ControlEvent::Hit));
+        (planned, hit)
+    };
+    let every = ControllerConfig::<f64> {
+        keep_pos_m: 0.0,
+        keep_vel_mps: 0.0,
+        ..ControllerConfig::default()
+    };
+    let (kept, hit_kept) = count(ControllerConfig::default());
+    let (replanned, hit_every) = count(every);
+    std::println!("planned {kept} with the keep tolerances, {replanned} without");
+    assert!(hit_kept && hit_every);
+    assert!(kept < replanned, "{kept} vs {replanned}");
+}
