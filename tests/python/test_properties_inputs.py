@@ -239,7 +239,8 @@ CASES: list[Case] = [
         "Predictor",
         _ctor_then(pingpong.Predictor),
         dict(meas_sigma_m=0.002, gate_chi2=16.27, time_jitter_sigma_s=0.0003),
-        dict(meas_sigma_m=Num((0.0, -1.0)), gate_chi2=Num((0.0, -1.0)), time_jitter_sigma_s=Num((-1.0,))),
+        # None: the configuration's default (Predictor's keywords are optional).
+        dict(meas_sigma_m=Num((0.0, -1.0), optional=True), gate_chi2=Num((0.0, -1.0), optional=True), time_jitter_sigma_s=Num((-1.0,), optional=True)),
     ),
     Case(
         "Predictor.update",
