@@ -27,7 +27,7 @@
 //! kink is the bounce); the two segments' positions at the touch differ by their smoothing
 //! residuals (≈ σ).
 
-use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use nalgebra::{Cholesky, DMatrix, DVector, Dyn, SymmetricEigen};
 use pingpong_core::math::Vec3;
 
 /// The fewest frames in a segment that is smoothed (fewer: interpolated).
@@ -96,10 +96,15 @@ fn q_and_r(t: &[f64]) -> (DMatrix<f64>, DMatrix<f64>) {
 }
 
 /// The natural interpolating spline's second derivatives at the knots (zero at the ends).
-fn interpolating_m(q: &DMatrix<f64>, r: &DMatrix<f64>, y: &DVector<f64>) -> Vec<f64> {
+/// `r_chol`: the Cholesky factor of `R` (`None` below 3 knots).
+fn interpolating_m(
+    q: &DMatrix<f64>,
+    r_chol: Option<&Cholesky<f64, Dyn>>,
+    y: &DVector<f64>,
+) -> Vec<f64> {
     let n = y.len();
     let mut m = vec![0.0; n];
-    if let (true, Some(ch)) = (n >= 3, r.clone().cholesky()) {
+    if let Some(ch) = r_chol {
         let g = ch.solve(&(q.transpose() * y));
         for (j, v) in g.iter().enumerate() {
             m[j + 1] = *v;
@@ -137,9 +142,11 @@ fn segment(t: &[f64], p: &[Vec3<f64>], from_s: f64, sigma_m: &Vec3<f64>) -> Segm
     let t_ref = t.iter().sum::<f64>() / n.max(1) as f64;
     let tau: Vec<f64> = t.iter().map(|x| x - t_ref).collect();
     let (q, r) = q_and_r(t);
+    // R's factor, shared by the basis and the three axes' splines.
+    let r_chol = if n >= 3 { r.cholesky() } else { None };
     // The Demmler–Reinsch basis of K = Q R⁻¹ Qᵀ, shared by the three axes.
     let basis = if n >= MIN_SMOOTH_FRAMES {
-        r.clone().cholesky().map(|ch| {
+        r_chol.as_ref().map(|ch| {
             let k = &q * ch.solve(&q.transpose());
             SymmetricEigen::new((&k + k.transpose()) * 0.5)
         })
@@ -156,7 +163,7 @@ fn segment(t: &[f64], p: &[Vec3<f64>], from_s: f64, sigma_m: &Vec3<f64>) -> Segm
             return Cubic {
                 t: t.to_vec(),
                 y: y.clone(),
-                m: interpolating_m(&q, &r, &yv),
+                m: interpolating_m(&q, r_chol.as_ref(), &yv),
                 t_ref,
                 c: [0.0; 3],
             };
@@ -207,7 +214,7 @@ fn segment(t: &[f64], p: &[Vec3<f64>], from_s: f64, sigma_m: &Vec3<f64>) -> Segm
         Cubic {
             t: t.to_vec(),
             y: g.iter().copied().collect(),
-            m: interpolating_m(&q, &r, &g),
+            m: interpolating_m(&q, r_chol.as_ref(), &g),
             t_ref,
             c,
         }
